@@ -1,0 +1,1 @@
+//! The one A* engine (placeholder: written by the grid-search work).

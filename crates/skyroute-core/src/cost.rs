@@ -1,0 +1,84 @@
+//! Route cost of a path (mission.md, "Route cost and objective"):
+//! threat exposure `C_t` (a line integral of the threat densities, sampled at no more
+//! than half the grid resolution), fuel `C_o` (with climb and descent terms), `C` and `F`.
+
+use crate::geom::{dist, P3};
+use crate::plan::Cost;
+use crate::world::World;
+use serde::Serialize;
+
+/// Cost weights and fuel model of a scenario's `[cost]` table.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CostModel {
+    /// Weight of threat exposure, `w_t`.
+    pub w_threat: f64,
+    /// Weight of fuel, `w_o`; `w_threat + w_fuel = 1`.
+    pub w_fuel: f64,
+    /// Fuel per metre flown (default 1).
+    pub fuel_per_m: f64,
+    /// Extra fuel per metre climbed (default 1).
+    pub fuel_per_m_climb: f64,
+    /// Extra fuel per metre descended (default 0).
+    pub fuel_per_m_descent: f64,
+    /// The mission's value `V` in `F = V / C` (default 1).
+    pub value: f64,
+}
+
+impl Default for CostModel {
+    fn default() -> Self {
+        CostModel {
+            w_threat: 0.5,
+            w_fuel: 0.5,
+            fuel_per_m: 1.0,
+            fuel_per_m_climb: 1.0,
+            fuel_per_m_descent: 0.0,
+            value: 1.0,
+        }
+    }
+}
+
+impl CostModel {
+    /// Fuel of one straight segment.
+    #[inline]
+    pub fn segment_fuel(&self, a: P3, b: P3) -> f64 {
+        let dz = b[2] - a[2];
+        self.fuel_per_m * dist(a, b) + self.fuel_per_m_climb * dz.max(0.0) + self.fuel_per_m_descent * (-dz).max(0.0)
+    }
+
+    /// Threat exposure of one straight segment: the line integral of the summed threat
+    /// densities, by the trapezoid rule on samples no more than `max_ds` apart.
+    pub fn segment_exposure(world: &World, a: P3, b: P3, max_ds: f64) -> f64 {
+        if world.threats.is_empty() {
+            return 0.0;
+        }
+        let len = dist(a, b);
+        if len == 0.0 {
+            return 0.0;
+        }
+        let n = ((len / max_ds).ceil() as usize).max(1);
+        let mut sum = 0.0;
+        let mut prev = world.threat_density(a);
+        for i in 1..=n {
+            let t = i as f64 / n as f64;
+            let p = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])];
+            let cur = world.threat_density(p);
+            sum += 0.5 * (prev + cur);
+            prev = cur;
+        }
+        sum * len / n as f64
+    }
+
+    /// The full cost of a path.
+    pub fn path_cost(&self, world: &World, path: &[P3]) -> Cost {
+        let max_ds = 0.5 * world.resolution;
+        let mut threat = 0.0;
+        let mut fuel = 0.0;
+        for w in path.windows(2) {
+            threat += Self::segment_exposure(world, w[0], w[1], max_ds);
+            fuel += self.segment_fuel(w[0], w[1]);
+        }
+        let total = self.w_threat * threat + self.w_fuel * fuel;
+        let objective = if total > 0.0 { self.value / total } else { 0.0 };
+        Cost { threat, fuel, total, objective }
+    }
+}

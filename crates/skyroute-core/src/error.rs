@@ -1,0 +1,134 @@
+//! The one error type of the core. Every variant names the offending field (or file)
+//! and value; the Python binding maps each variant to one exception class in one place.
+
+use std::fmt;
+
+/// Result alias used throughout the core.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Everything that can be wrong with the input. Outcomes of planning (no path, a budget
+/// hit, a trap) are not errors: they are a [`crate::plan::Status`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// A scenario or parameter field has a value outside its domain.
+    #[error("{field} = {value}: {reason}")]
+    InvalidValue { field: String, value: String, reason: String },
+
+    /// A key that the scenario format does not know (a typo must not pass silently).
+    #[error("unknown key `{key}` in {section}")]
+    UnknownKey { section: String, key: String },
+
+    /// A file that cannot be parsed; `line` is 1-based, 0 when unknown.
+    #[error("{source_name}: line {line}: {message}")]
+    Syntax { source_name: String, line: usize, message: String },
+
+    /// A file that cannot be read.
+    #[error("{path}: {message}")]
+    Io { path: String, message: String },
+
+    /// An array handed in with the wrong shape or element type.
+    #[error("{field}: expected {expected}, got {got}")]
+    Shape { field: String, expected: String, got: String },
+
+    /// A start or goal that no planner may use (out of bounds, inside an obstacle).
+    #[error("{field} = {value}: {reason}")]
+    BadEndpoint { field: String, value: String, reason: String },
+
+    /// A planner name that does not exist.
+    #[error("planner.name = {name:?}: unknown planner (choose one of {known})")]
+    UnknownPlanner { name: String, known: String },
+
+    /// A planner parameter that is wrong (unknown name, bad value).
+    #[error("planner.params.{name} = {value}: {reason}")]
+    BadParameter { name: String, value: String, reason: String },
+}
+
+impl Error {
+    /// Shorthand for [`Error::InvalidValue`].
+    pub fn invalid(field: impl Into<String>, value: impl fmt::Debug, reason: impl Into<String>) -> Self {
+        Error::InvalidValue { field: field.into(), value: fmt_value(&value), reason: reason.into() }
+    }
+
+    /// Shorthand for [`Error::BadParameter`].
+    pub fn param(name: impl Into<String>, value: impl fmt::Debug, reason: impl Into<String>) -> Self {
+        Error::BadParameter { name: name.into(), value: fmt_value(&value), reason: reason.into() }
+    }
+
+    /// Shorthand for [`Error::BadEndpoint`].
+    pub fn endpoint(field: impl Into<String>, value: impl fmt::Debug, reason: impl Into<String>) -> Self {
+        Error::BadEndpoint { field: field.into(), value: fmt_value(&value), reason: reason.into() }
+    }
+
+    /// The field (or parameter, or file) this error is about.
+    pub fn field(&self) -> String {
+        match self {
+            Error::InvalidValue { field, .. } | Error::Shape { field, .. } | Error::BadEndpoint { field, .. } => {
+                field.clone()
+            }
+            Error::UnknownKey { section, key } => {
+                if section.is_empty() {
+                    key.clone()
+                } else {
+                    format!("{section}.{key}")
+                }
+            }
+            Error::Syntax { source_name, .. } => source_name.clone(),
+            Error::Io { path, .. } => path.clone(),
+            Error::UnknownPlanner { .. } => "planner.name".into(),
+            Error::BadParameter { name, .. } => format!("planner.params.{name}"),
+        }
+    }
+
+    /// The offending value, as text.
+    pub fn value(&self) -> String {
+        match self {
+            Error::InvalidValue { value, .. }
+            | Error::BadEndpoint { value, .. }
+            | Error::BadParameter { value, .. } => value.clone(),
+            Error::UnknownKey { key, .. } => key.clone(),
+            Error::Shape { got, .. } => got.clone(),
+            Error::Syntax { line, .. } => line.to_string(),
+            Error::Io { message, .. } => message.clone(),
+            Error::UnknownPlanner { name, .. } => name.clone(),
+        }
+    }
+}
+
+fn fmt_value(v: &impl fmt::Debug) -> String {
+    let s = format!("{v:?}");
+    // Strings print with quotes under Debug; keep them, they show whitespace and emptiness.
+    if s.len() > 200 {
+        format!("{}...", &s[..200])
+    } else {
+        s
+    }
+}
+
+/// Fails with [`Error::InvalidValue`] unless `x` is finite.
+pub fn check_finite(field: &str, x: f64) -> Result<f64> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(Error::invalid(field, x, "must be a finite number"))
+    }
+}
+
+/// Fails unless `x` is finite and strictly positive.
+pub fn check_positive(field: &str, x: f64) -> Result<f64> {
+    check_finite(field, x)?;
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err(Error::invalid(field, x, "must be > 0"))
+    }
+}
+
+/// Fails unless `x` is finite and not negative.
+pub fn check_non_negative(field: &str, x: f64) -> Result<f64> {
+    check_finite(field, x)?;
+    if x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(Error::invalid(field, x, "must be >= 0"))
+    }
+}

@@ -1,0 +1,56 @@
+//! Small vector helpers. Points are always `[f64; 3]`; a 2D world keeps `z = 0`, so one
+//! code path serves both dimensions.
+
+/// A point or vector: x east, y north, z up (metres).
+pub type P3 = [f64; 3];
+
+#[inline]
+pub fn add(a: P3, b: P3) -> P3 {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+#[inline]
+pub fn sub(a: P3, b: P3) -> P3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+#[inline]
+pub fn scale(a: P3, s: f64) -> P3 {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+#[inline]
+pub fn dot(a: P3, b: P3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+#[inline]
+pub fn norm(a: P3) -> f64 {
+    dot(a, a).sqrt()
+}
+#[inline]
+pub fn dist(a: P3, b: P3) -> f64 {
+    norm(sub(a, b))
+}
+/// `a + s * b`.
+#[inline]
+pub fn axpy(a: P3, s: f64, b: P3) -> P3 {
+    [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]]
+}
+
+/// The unit vector along `a`, or `None` for a (near) zero vector.
+#[inline]
+pub fn unit(a: P3) -> Option<P3> {
+    let n = norm(a);
+    if n > 1e-12 {
+        Some(scale(a, 1.0 / n))
+    } else {
+        None
+    }
+}
+
+/// Length of a polyline.
+pub fn polyline_length(path: &[P3]) -> f64 {
+    path.windows(2).map(|w| dist(w[0], w[1])).sum()
+}
+
+/// Pads a 2- or 3-vector to a point (z = 0 in 2D).
+pub fn to_p3(v: &[f64]) -> P3 {
+    [v.first().copied().unwrap_or(0.0), v.get(1).copied().unwrap_or(0.0), v.get(2).copied().unwrap_or(0.0)]
+}

@@ -1,0 +1,36 @@
+//! skyroute-core: the planning engine of skyroute, in pure Rust.
+//!
+//! The nouns are separate types, as in OMPL: a [`world::World`] (what is there), a
+//! [`scenario::Scenario`] (a world plus the problem: start, goal, UAV, cost weights,
+//! constraints, planner choice), the planners in [`planners`], and a [`plan::Plan`] (the
+//! answer, with its status and statistics). Bad input is an [`error::Error`] that names
+//! the field and the value; outcomes such as "no path" are a [`plan::Status`].
+//!
+//! ```
+//! use skyroute_core::scenario::Scenario;
+//! let scn = Scenario::from_toml_str(r#"
+//!     [world]
+//!     bounds = [[0, 20], [0, 20]]
+//!     [mission]
+//!     start = [1, 1]
+//!     goal = [18, 18]
+//! "#, None).unwrap();
+//! let plan = skyroute_core::planners::plan(&scn, &scn.planner).unwrap();
+//! assert_eq!(plan.status, skyroute_core::plan::Status::Exact);
+//! ```
+
+pub mod astar;
+pub mod cost;
+pub mod error;
+pub mod geom;
+pub mod grid;
+pub mod movingai;
+pub mod params;
+pub mod plan;
+pub mod planners;
+pub mod scenario;
+pub mod shapes;
+pub mod threat;
+pub mod world;
+
+pub use error::{Error, Result};

@@ -1,0 +1,140 @@
+//! Planner parameters by name, as the scenario's `[planner.params]`, Python keyword
+//! arguments and the CLI give them. Each planner reads its own plain struct of documented
+//! defaults from a [`Params`] map with a [`ParamReader`], which rejects unknown names and
+//! bad values with an error that names the parameter.
+//!
+//! ```
+//! use skyroute_core::params::{Params, ParamValue, ParamReader};
+//! let mut p = Params::new();
+//! p.insert("step".into(), ParamValue::Float(0.5));
+//! let mut r = ParamReader::new(&p);
+//! assert_eq!(r.positive("step", 1.0).unwrap(), 0.5);
+//! assert_eq!(r.positive("rho0", 4.0).unwrap(), 4.0);
+//! r.finish().unwrap();
+//! ```
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// One parameter value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ParamValue {
+    Bool(bool),
+    Int(i64),
+    Float(f64),
+    Str(String),
+}
+
+/// Parameters by name.
+pub type Params = BTreeMap<String, ParamValue>;
+
+/// Reads typed parameters from a [`Params`] map, remembering which were used.
+pub struct ParamReader<'a> {
+    params: &'a Params,
+    used: BTreeSet<String>,
+}
+
+impl<'a> ParamReader<'a> {
+    pub fn new(params: &'a Params) -> Self {
+        ParamReader { params, used: BTreeSet::new() }
+    }
+
+    fn get(&mut self, name: &str) -> Option<&'a ParamValue> {
+        self.used.insert(name.to_string());
+        self.params.get(name)
+    }
+
+    /// A finite float (ints are accepted).
+    pub fn float(&mut self, name: &str, default: f64) -> Result<f64> {
+        let v = match self.get(name) {
+            None => return Ok(default),
+            Some(ParamValue::Float(x)) => *x,
+            Some(ParamValue::Int(i)) => *i as f64,
+            Some(other) => return Err(Error::param(name, other, "must be a number")),
+        };
+        if !v.is_finite() {
+            return Err(Error::param(name, v, "must be a finite number"));
+        }
+        Ok(v)
+    }
+
+    /// A finite float > 0.
+    pub fn positive(&mut self, name: &str, default: f64) -> Result<f64> {
+        let v = self.float(name, default)?;
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            Err(Error::param(name, v, "must be > 0"))
+        }
+    }
+
+    /// A finite float >= 0.
+    pub fn non_negative(&mut self, name: &str, default: f64) -> Result<f64> {
+        let v = self.float(name, default)?;
+        if v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(Error::param(name, v, "must be >= 0"))
+        }
+    }
+
+    /// A finite float in `[lo, hi]`.
+    pub fn in_range(&mut self, name: &str, default: f64, lo: f64, hi: f64) -> Result<f64> {
+        let v = self.float(name, default)?;
+        if (lo..=hi).contains(&v) {
+            Ok(v)
+        } else {
+            Err(Error::param(name, v, format!("must be in [{lo}, {hi}]")))
+        }
+    }
+
+    /// An integer >= `min`.
+    pub fn int(&mut self, name: &str, default: i64, min: i64) -> Result<i64> {
+        let v = match self.get(name) {
+            None => default,
+            Some(ParamValue::Int(i)) => *i,
+            Some(ParamValue::Float(x)) if x.fract() == 0.0 && x.is_finite() => *x as i64,
+            Some(other) => return Err(Error::param(name, other, "must be an integer")),
+        };
+        if v >= min {
+            Ok(v)
+        } else {
+            Err(Error::param(name, v, format!("must be >= {min}")))
+        }
+    }
+
+    /// A boolean.
+    pub fn boolean(&mut self, name: &str, default: bool) -> Result<bool> {
+        match self.get(name) {
+            None => Ok(default),
+            Some(ParamValue::Bool(b)) => Ok(*b),
+            Some(other) => Err(Error::param(name, other, "must be true or false")),
+        }
+    }
+
+    /// One of a fixed set of words.
+    pub fn choice(&mut self, name: &str, default: &str, options: &[&str]) -> Result<String> {
+        match self.get(name) {
+            None => Ok(default.to_string()),
+            Some(ParamValue::Str(s)) if options.contains(&s.as_str()) => Ok(s.clone()),
+            Some(other) => Err(Error::param(name, other, format!("must be one of {}", options.join(", ")))),
+        }
+    }
+
+    /// Fails on the first parameter that was given but never read (a typo).
+    pub fn finish(self) -> Result<()> {
+        for (k, v) in self.params {
+            if !self.used.contains(k) {
+                let known: Vec<&str> = self.used.iter().map(|s| s.as_str()).collect();
+                return Err(Error::param(
+                    k,
+                    v,
+                    format!("unknown parameter for this planner (known: {})", known.join(", ")),
+                ));
+            }
+        }
+        Ok(())
+    }
+}

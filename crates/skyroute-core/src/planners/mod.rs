@@ -1,0 +1,47 @@
+//! The planners, selectable by name. Each module exposes
+//! `pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan>`: it reads its own
+//! parameters from `cfg.params` (a [`crate::params::ParamReader`], unknown names are
+//! errors), honours the budgets in `cfg`, and returns a [`Plan`] whose status says how it
+//! went. Bad input is an `Err`; "no path" or "budget hit" is a status.
+
+use crate::error::{Error, Result};
+use crate::plan::Plan;
+use crate::scenario::{PlannerConfig, Scenario};
+use std::time::{Duration, Instant};
+
+pub mod astar;
+
+/// The planner names a scenario, `skyroute.plan(..., planner=...)` and the CLI accept.
+pub const PLANNERS: &[&str] = &["astar"];
+
+/// Plans `scn` with the planner and budgets of `cfg`.
+pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
+    cfg.validate()?;
+    scn.validate_endpoints()?;
+    let t0 = Instant::now();
+    let mut plan = match cfg.name.as_str() {
+        "astar" => astar::plan(scn, cfg)?,
+        other => return Err(Error::UnknownPlanner { name: other.into(), known: PLANNERS.join(", ") }),
+    };
+    plan.stats.time_s = t0.elapsed().as_secs_f64();
+    Ok(plan)
+}
+
+/// A wall-clock deadline, checked cheaply in loops (every `every` calls).
+#[derive(Debug, Clone, Copy)]
+pub struct Deadline {
+    at: Option<Instant>,
+}
+
+impl Deadline {
+    /// From `deadline_s` (None: never).
+    pub fn from_secs(deadline_s: Option<f64>) -> Self {
+        Deadline { at: deadline_s.map(|s| Instant::now() + Duration::from_secs_f64(s.min(1.0e6))) }
+    }
+
+    /// True once the deadline has passed.
+    #[inline]
+    pub fn passed(&self) -> bool {
+        self.at.is_some_and(|t| Instant::now() >= t)
+    }
+}

@@ -1,0 +1,304 @@
+//! Analytic obstacle shapes with closed-form signed distance and outward normal.
+//!
+//! `signed_distance` returns `(d, n)`: `d` the signed distance from `p` to the surface
+//! (negative inside) and `n` the outward unit normal, the gradient of `d`. In a 2D world
+//! (`dim == 2`) every shape is its footprint in the x-y plane: a sphere or hemisphere is
+//! its equator circle, a cylinder its base circle, a box its rectangle.
+//!
+//! ```
+//! use skyroute_core::shapes::Shape;
+//! let s = Shape::Sphere { center: [0.0, 0.0, 0.0], radius: 2.0 };
+//! let (d, n) = s.signed_distance([3.0, 0.0, 0.0], 3);
+//! assert!((d - 1.0).abs() < 1e-12 && (n[0] - 1.0).abs() < 1e-12);
+//! ```
+
+use crate::geom::{norm, sub, P3};
+use serde::Serialize;
+
+/// One hard obstacle. Coordinates in metres in the local frame.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum Shape {
+    /// A disc in 2D; an infinitely tall vertical cylinder in 3D.
+    Circle {
+        center: P3,
+        radius: f64,
+    },
+    Sphere {
+        center: P3,
+        radius: f64,
+    },
+    /// A half ball standing on the plane `z = center.z` (the ground).
+    Hemisphere {
+        center: P3,
+        radius: f64,
+    },
+    /// A vertical cylinder from `center.z` up to `center.z + height`.
+    Cylinder {
+        center: P3,
+        radius: f64,
+        height: f64,
+    },
+    /// An axis-aligned box.
+    Box {
+        min: P3,
+        max: P3,
+    },
+    /// A polygon (a no-fly zone) extruded from the ground up to `height`
+    /// (`None`: the whole altitude range).
+    Polygon {
+        vertices: Vec<[f64; 2]>,
+        height: Option<f64>,
+    },
+}
+
+/// Combines the distances of two orthogonal half-problems (x-y footprint and z slab)
+/// into the exact distance of their intersection, with its gradient.
+#[inline]
+fn intersect_orthogonal(da: f64, na: P3, db: f64, nb: P3) -> (f64, P3) {
+    if da > 0.0 && db > 0.0 {
+        let d = (da * da + db * db).sqrt();
+        let n = [(da * na[0] + db * nb[0]) / d, (da * na[1] + db * nb[1]) / d, (da * na[2] + db * nb[2]) / d];
+        (d, n)
+    } else if da >= db {
+        (da, na)
+    } else {
+        (db, nb)
+    }
+}
+
+/// Signed distance and normal of a disc in the x-y plane.
+#[inline]
+fn disc(p: P3, c: P3, r: f64) -> (f64, P3) {
+    let dx = p[0] - c[0];
+    let dy = p[1] - c[1];
+    let rh = (dx * dx + dy * dy).sqrt();
+    let n = if rh > 1e-12 { [dx / rh, dy / rh, 0.0] } else { [1.0, 0.0, 0.0] };
+    (rh - r, n)
+}
+
+/// Signed distance and normal of a polygon footprint (even-odd rule for inside).
+fn polygon2d(p: P3, v: &[[f64; 2]]) -> (f64, P3) {
+    let (x, y) = (p[0], p[1]);
+    let mut best = f64::INFINITY;
+    let mut nearest = [x, y];
+    let mut inside = false;
+    let n = v.len();
+    for i in 0..n {
+        let a = v[i];
+        let b = v[(i + 1) % n];
+        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+        let len2 = ex * ex + ey * ey;
+        let t = if len2 > 0.0 { (((x - a[0]) * ex + (y - a[1]) * ey) / len2).clamp(0.0, 1.0) } else { 0.0 };
+        let q = [a[0] + t * ex, a[1] + t * ey];
+        let d2 = (x - q[0]).powi(2) + (y - q[1]).powi(2);
+        if d2 < best {
+            best = d2;
+            nearest = q;
+        }
+        if (a[1] > y) != (b[1] > y) && x < a[0] + (y - a[1]) / (b[1] - a[1]) * ex {
+            inside = !inside;
+        }
+    }
+    let d = best.sqrt();
+    let mut nrm = if d > 1e-12 { [(x - nearest[0]) / d, (y - nearest[1]) / d, 0.0] } else { [1.0, 0.0, 0.0] };
+    if inside {
+        nrm = [-nrm[0], -nrm[1], 0.0];
+        (-d, nrm)
+    } else {
+        (d, nrm)
+    }
+}
+
+/// Signed distance and normal of an axis-aligned box over the first `dim` axes.
+fn aabox(p: P3, min: P3, max: P3, dim: usize) -> (f64, P3) {
+    let mut q = [0.0; 3];
+    let mut s = [0.0; 3];
+    for k in 0..dim {
+        let c = 0.5 * (min[k] + max[k]);
+        let h = 0.5 * (max[k] - min[k]);
+        let off = p[k] - c;
+        s[k] = if off >= 0.0 { 1.0 } else { -1.0 };
+        q[k] = off.abs() - h;
+    }
+    let outside = [q[0].max(0.0), q[1].max(0.0), q[2].max(0.0)];
+    let od = norm(outside);
+    if od > 0.0 {
+        (od, [s[0] * outside[0] / od, s[1] * outside[1] / od, s[2] * outside[2] / od])
+    } else {
+        let mut k = 0;
+        for j in 1..dim {
+            if q[j] > q[k] {
+                k = j;
+            }
+        }
+        let mut n = [0.0; 3];
+        n[k] = s[k];
+        (q[k], n)
+    }
+}
+
+impl Shape {
+    /// Signed distance from `p` to the surface (negative inside) and the outward normal.
+    pub fn signed_distance(&self, p: P3, dim: usize) -> (f64, P3) {
+        let up = [0.0, 0.0, 1.0];
+        let down = [0.0, 0.0, -1.0];
+        match self {
+            Shape::Circle { center, radius } => disc(p, *center, *radius),
+            Shape::Sphere { center, radius } => {
+                if dim == 2 {
+                    return disc(p, *center, *radius);
+                }
+                let v = sub(p, *center);
+                let r = norm(v);
+                let n = if r > 1e-12 { [v[0] / r, v[1] / r, v[2] / r] } else { up };
+                (r - radius, n)
+            }
+            Shape::Hemisphere { center, radius } => {
+                if dim == 2 {
+                    return disc(p, *center, *radius);
+                }
+                let v = sub(p, *center);
+                if v[2] >= 0.0 {
+                    let r = norm(v);
+                    let n = if r > 1e-12 { [v[0] / r, v[1] / r, v[2] / r] } else { up };
+                    let ds = r - radius;
+                    if ds < 0.0 && -v[2] > ds {
+                        // Inside, and the flat base is nearer than the dome.
+                        (-v[2], down)
+                    } else {
+                        (ds, n)
+                    }
+                } else {
+                    // Below the base plane: nearest point is on the base disc or its rim.
+                    let (dd, nd) = disc(p, *center, *radius);
+                    intersect_orthogonal(dd, nd, -v[2], down)
+                }
+            }
+            Shape::Cylinder { center, radius, height } => {
+                let (dd, nd) = disc(p, *center, *radius);
+                if dim == 2 {
+                    return (dd, nd);
+                }
+                let (lo, hi) = (center[2], center[2] + height);
+                let (dz, nz) = if p[2] - hi >= lo - p[2] { (p[2] - hi, up) } else { (lo - p[2], down) };
+                intersect_orthogonal(dd, nd, dz, nz)
+            }
+            Shape::Box { min, max } => aabox(p, *min, *max, dim),
+            Shape::Polygon { vertices, height } => {
+                let (dd, nd) = polygon2d(p, vertices);
+                match (dim, height) {
+                    (3, Some(h)) => intersect_orthogonal(dd, nd, p[2] - h, up),
+                    _ => (dd, nd),
+                }
+            }
+        }
+    }
+
+    /// The nearest surface point to `p`.
+    pub fn nearest_point(&self, p: P3, dim: usize) -> P3 {
+        let (d, n) = self.signed_distance(p, dim);
+        [p[0] - d * n[0], p[1] - d * n[1], p[2] - d * n[2]]
+    }
+
+    /// Axis-aligned bounds of the shape (z unbounded shapes report +-inf in z).
+    pub fn aabb(&self) -> (P3, P3) {
+        match self {
+            Shape::Circle { center: c, radius: r } => {
+                ([c[0] - r, c[1] - r, f64::NEG_INFINITY], [c[0] + r, c[1] + r, f64::INFINITY])
+            }
+            Shape::Sphere { center: c, radius: r } => ([c[0] - r, c[1] - r, c[2] - r], [c[0] + r, c[1] + r, c[2] + r]),
+            Shape::Hemisphere { center: c, radius: r } => ([c[0] - r, c[1] - r, c[2]], [c[0] + r, c[1] + r, c[2] + r]),
+            Shape::Cylinder { center: c, radius: r, height } => {
+                ([c[0] - r, c[1] - r, c[2]], [c[0] + r, c[1] + r, c[2] + height])
+            }
+            Shape::Box { min, max } => (*min, *max),
+            Shape::Polygon { vertices, height } => {
+                let mut lo = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+                let mut hi = [f64::NEG_INFINITY, f64::NEG_INFINITY, height.unwrap_or(f64::INFINITY)];
+                for v in vertices {
+                    lo[0] = lo[0].min(v[0]);
+                    lo[1] = lo[1].min(v[1]);
+                    hi[0] = hi[0].max(v[0]);
+                    hi[1] = hi[1].max(v[1]);
+                }
+                (lo, hi)
+            }
+        }
+    }
+
+    /// The scenario-file name of the shape's kind.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Shape::Circle { .. } => "circle",
+            Shape::Sphere { .. } => "sphere",
+            Shape::Hemisphere { .. } => "hemisphere",
+            Shape::Cylinder { .. } => "cylinder",
+            Shape::Box { .. } => "box",
+            Shape::Polygon { .. } => "polygon",
+        }
+    }
+}
+
+/// Checks that `n` is the gradient of `d` by central differences (used by tests).
+pub fn numeric_normal(s: &Shape, p: P3, dim: usize, h: f64) -> P3 {
+    let mut g = [0.0; 3];
+    for k in 0..dim {
+        let mut a = p;
+        let mut b = p;
+        a[k] += h;
+        b[k] -= h;
+        g[k] = (s.signed_distance(a, dim).0 - s.signed_distance(b, dim).0) / (2.0 * h);
+    }
+    g
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shapes() -> Vec<Shape> {
+        vec![
+            Shape::Circle { center: [5.0, 5.0, 0.0], radius: 2.0 },
+            Shape::Sphere { center: [5.0, 5.0, 5.0], radius: 2.0 },
+            Shape::Hemisphere { center: [5.0, 5.0, 0.0], radius: 3.0 },
+            Shape::Cylinder { center: [5.0, 5.0, 0.0], radius: 2.0, height: 4.0 },
+            Shape::Box { min: [2.0, 3.0, 0.0], max: [6.0, 8.0, 5.0] },
+            Shape::Polygon { vertices: vec![[1.0, 1.0], [8.0, 2.0], [4.0, 9.0]], height: Some(6.0) },
+        ]
+    }
+
+    #[test]
+    fn normal_is_gradient_of_distance() {
+        let pts =
+            [[0.3, 0.7, 0.2], [9.1, 5.2, 7.3], [5.4, 5.1, 1.0], [4.0, 4.0, 8.0], [5.0, 6.1, 3.3], [4.6, 6.0, 5.9]];
+        for s in shapes() {
+            for dim in [2, 3] {
+                for p0 in pts {
+                    let p = if dim == 2 { [p0[0], p0[1], 0.0] } else { p0 };
+                    let (_, n) = s.signed_distance(p, dim);
+                    let g = numeric_normal(&s, p, dim, 1e-6);
+                    for k in 0..dim {
+                        assert!((n[k] - g[k]).abs() < 1e-4, "{s:?} dim {dim} at {p:?}: n {n:?} vs grad {g:?}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn known_distances() {
+        let h = Shape::Hemisphere { center: [0.0, 0.0, 0.0], radius: 3.0 };
+        assert!((h.signed_distance([0.0, 0.0, 5.0], 3).0 - 2.0).abs() < 1e-12);
+        assert!((h.signed_distance([0.0, 0.0, 1.0], 3).0 + 1.0).abs() < 1e-12); // base nearer
+        let b = Shape::Box { min: [0.0, 0.0, 0.0], max: [2.0, 2.0, 2.0] };
+        assert!((b.signed_distance([3.0, 3.0, 1.0], 3).0 - 2f64.sqrt()).abs() < 1e-12);
+        assert!((b.signed_distance([1.0, 1.5, 1.0], 3).0 + 0.5).abs() < 1e-12);
+        let poly = Shape::Polygon { vertices: vec![[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]], height: None };
+        assert!((poly.signed_distance([2.0, 1.0, 50.0], 3).0 + 1.0).abs() < 1e-12);
+        assert!((poly.signed_distance([6.0, 2.0, 0.0], 2).0 - 2.0).abs() < 1e-12);
+        let cyl = Shape::Cylinder { center: [0.0, 0.0, 0.0], radius: 1.0, height: 2.0 };
+        assert!((cyl.signed_distance([0.0, 0.0, 5.0], 3).0 - 3.0).abs() < 1e-12);
+        assert!((cyl.signed_distance([4.0, 0.0, 1.0], 2).0 - 3.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,86 @@
+//! The world: bounds, hard obstacles (analytic shapes and/or a voxel map) and soft threats.
+
+use crate::geom::P3;
+use crate::grid::Grid;
+use crate::shapes::Shape;
+use crate::threat::{total_density, Threat};
+use serde::Serialize;
+use std::sync::Arc;
+
+/// What is there. Planners read it; they never change it.
+#[derive(Debug, Clone, Serialize)]
+pub struct World {
+    /// 2 or 3.
+    pub dim: usize,
+    /// `[min, max]` per axis; in 2D the z pair is `[0, 0]`.
+    pub bounds: [[f64; 2]; 3],
+    /// Grid cell edge (metres) for A* and distance fields.
+    pub resolution: f64,
+    pub obstacles: Vec<Shape>,
+    pub threats: Vec<Threat>,
+    /// A grid world (a MovingAI map): blocked cells are obstacles of one cell edge.
+    #[serde(skip)]
+    pub map: Option<Arc<Grid>>,
+    /// Path of the map file, for reports.
+    pub map_source: Option<String>,
+}
+
+/// The nearest obstacle to a point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Nearest {
+    /// Signed surface distance (negative inside).
+    pub distance: f64,
+    /// Outward unit normal at the nearest surface point.
+    pub normal: P3,
+    /// Index into `World::obstacles`, or `None` for the voxel map.
+    pub obstacle: Option<usize>,
+}
+
+impl World {
+    /// A world with no obstacles.
+    pub fn empty(dim: usize, bounds: [[f64; 2]; 3], resolution: f64) -> Self {
+        World { dim, bounds, resolution, obstacles: vec![], threats: vec![], map: None, map_source: None }
+    }
+
+    /// True when `p` is inside the bounds (inclusive).
+    pub fn in_bounds(&self, p: P3) -> bool {
+        (0..self.dim).all(|k| p[k] >= self.bounds[k][0] && p[k] <= self.bounds[k][1])
+    }
+
+    /// The nearest analytic obstacle (ignores the voxel map), or `None` if there is none.
+    pub fn nearest_shape(&self, p: P3) -> Option<Nearest> {
+        let mut best: Option<Nearest> = None;
+        for (i, s) in self.obstacles.iter().enumerate() {
+            let (d, n) = s.signed_distance(p, self.dim);
+            if best.is_none_or(|b| d < b.distance) {
+                best = Some(Nearest { distance: d, normal: n, obstacle: Some(i) });
+            }
+        }
+        best
+    }
+
+    /// Signed distance to the nearest obstacle of any kind (`+inf` in an empty world).
+    /// For a voxel map this is the distance to the nearest blocked cell's surface.
+    pub fn clearance(&self, p: P3) -> f64 {
+        let mut d = self.nearest_shape(p).map_or(f64::INFINITY, |n| n.distance);
+        if let Some(m) = &self.map {
+            d = d.min(m.surface_distance(p));
+        }
+        d
+    }
+
+    /// Sum of the threat densities at `p`.
+    #[inline]
+    pub fn threat_density(&self, p: P3) -> f64 {
+        total_density(&self.threats, p, self.dim)
+    }
+
+    /// Extent of each axis.
+    pub fn size(&self) -> P3 {
+        [
+            self.bounds[0][1] - self.bounds[0][0],
+            self.bounds[1][1] - self.bounds[1][0],
+            self.bounds[2][1] - self.bounds[2][0],
+        ]
+    }
+}
