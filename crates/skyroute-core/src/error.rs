@@ -15,8 +15,9 @@ pub enum Error {
     InvalidValue { field: String, value: String, reason: String },
 
     /// A key that the scenario format does not know (a typo must not pass silently).
-    #[error("unknown key `{key}` in {section}")]
-    UnknownKey { section: String, key: String },
+    /// `line` is 1-based, 0 when unknown.
+    #[error("unknown key `{key}` in [{section}] (line {line})")]
+    UnknownKey { section: String, key: String, line: usize },
 
     /// A file that cannot be parsed; `line` is 1-based, 0 when unknown.
     #[error("{source_name}: line {line}: {message}")]
@@ -65,7 +66,7 @@ impl Error {
             Error::InvalidValue { field, .. } | Error::Shape { field, .. } | Error::BadEndpoint { field, .. } => {
                 field.clone()
             }
-            Error::UnknownKey { section, key } => {
+            Error::UnknownKey { section, key, .. } => {
                 if section.is_empty() {
                     key.clone()
                 } else {

@@ -287,16 +287,20 @@ pub struct Scenario {
 }
 
 /// Maps a toml error to [`Error`], with a 1-based line where the error has a span.
+/// An unknown field becomes [`Error::UnknownKey`] naming the key and its table.
 fn toml_error(e: toml::de::Error, text: &str, source_name: &str) -> Error {
     let line = e.span().map_or(0, |s| text[..s.start.min(text.len())].matches('\n').count() + 1);
     let message = e.message().to_string();
     if let Some(rest) = message.strip_prefix("unknown field `") {
         if let Some(end) = rest.find('`') {
-            return Error::Syntax {
-                source_name: source_name.into(),
-                line,
-                message: format!("unknown key `{}` ({message})", &rest[..end]),
-            };
+            // The table is the last `[header]` at or above the offending line.
+            let section = text
+                .lines()
+                .take(line.max(1))
+                .filter_map(|l| l.trim().strip_prefix('[').and_then(|h| h.split(']').next()))
+                .last()
+                .map_or(String::new(), |h| h.trim_matches(|c| c == '[' || c == ' ').to_string());
+            return Error::UnknownKey { section, key: rest[..end].to_string(), line };
         }
     }
     Error::Syntax { source_name: source_name.into(), line, message }
@@ -633,10 +637,7 @@ fn parse_obstacle(o: &RawObstacle, f: &str, dim: usize, bounds: &[[f64; 2]; 3]) 
     let unused = |names: &[(&str, bool)]| -> Result<()> {
         for (n, present) in names {
             if *present {
-                return Err(Error::UnknownKey {
-                    section: f.to_string(),
-                    key: format!("{n} (not used by kind = {:?})", o.kind),
-                });
+                return Err(Error::invalid(format!("{f}.{n}"), "given", format!("is not used by kind = {:?}", o.kind)));
             }
         }
         Ok(())

@@ -86,10 +86,14 @@ fn syntax_errors_give_the_line() {
 #[test]
 fn unknown_keys_are_named() {
     let e = parse(&format!("{BASE}\n[uav]\nradiuss = 1.0\n")).unwrap_err();
-    assert!(e.to_string().contains("radiuss"), "{e}");
-    assert_eq!(e.value().contains("radiuss") || e.to_string().contains("`radiuss`"), true);
+    assert_eq!(e, Error::UnknownKey { section: "uav".into(), key: "radiuss".into(), line: 9 });
+    assert_eq!(e.field(), "uav.radiuss");
     let e = parse(&BASE.replace("[world]", "colour = \"red\"\n[world]")).unwrap_err();
-    assert!(e.to_string().contains("colour"), "{e}");
+    assert!(matches!(&e, Error::UnknownKey { key, .. } if key == "colour"), "{e}");
+    let e =
+        parse(&format!("{BASE}\n[[world.obstacles]]\nkind = \"circle\"\ncenter = [9, 9]\nradius = 1\nheight = 3\n"))
+            .unwrap_err();
+    assert_eq!(e.field(), "world.obstacles[0].height");
 }
 
 #[test]
