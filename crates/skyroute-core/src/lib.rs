@@ -30,7 +30,9 @@ pub mod plan;
 pub mod planners;
 pub mod scenario;
 pub mod shapes;
+pub mod smooth;
 pub mod threat;
+pub mod timing;
 pub mod world;
 
 pub use error::{Error, Result};

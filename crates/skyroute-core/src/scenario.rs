@@ -100,11 +100,22 @@ struct RawUav {
     v_max: f64,
     #[serde(default = "three")]
     a_max: f64,
+    mass_kg: Option<f64>,
+    hover_power_w: Option<f64>,
 }
 
 impl Default for RawUav {
     fn default() -> Self {
-        RawUav { radius: 0.5, margin: 0.5, sensor_range: None, v_min: 0.0, v_max: 10.0, a_max: 3.0 }
+        RawUav {
+            radius: 0.5,
+            margin: 0.5,
+            sensor_range: None,
+            v_min: 0.0,
+            v_max: 10.0,
+            a_max: 3.0,
+            mass_kg: None,
+            hover_power_w: None,
+        }
     }
 }
 
@@ -184,6 +195,10 @@ pub struct Uav {
     pub v_min: f64,
     pub v_max: f64,
     pub a_max: f64,
+    /// Take-off mass (kg), for the climb energy (default 1.5, a small quadrotor).
+    pub mass_kg: f64,
+    /// Electrical power in hover (W), for the flight energy (default 180).
+    pub hover_power_w: f64,
 }
 
 impl Uav {
@@ -195,7 +210,16 @@ impl Uav {
 
 impl Default for Uav {
     fn default() -> Self {
-        Uav { radius: 0.5, margin: 0.5, sensor_range: None, v_min: 0.0, v_max: 10.0, a_max: 3.0 }
+        Uav {
+            radius: 0.5,
+            margin: 0.5,
+            sensor_range: None,
+            v_min: 0.0,
+            v_max: 10.0,
+            a_max: 3.0,
+            mass_kg: 1.5,
+            hover_power_w: 180.0,
+        }
     }
 }
 
@@ -442,6 +466,8 @@ impl Scenario {
             v_min: u.v_min,
             v_max: u.v_max,
             a_max: u.a_max,
+            mass_kg: check_positive("uav.mass_kg", u.mass_kg.unwrap_or(1.5))?,
+            hover_power_w: check_non_negative("uav.hover_power_w", u.hover_power_w.unwrap_or(180.0))?,
         };
 
         let start = vec_dim("mission.start", &raw.mission.start, dim)?;
