@@ -1,7 +1,127 @@
-//! skyroute._core: thin PyO3 bindings of skyroute-core (placeholder, filled by the Python work).
+//! skyroute._core: thin PyO3 bindings of skyroute-core.
+//!
+//! Everything here converts and maps errors; nothing plans. Users import `skyroute`, whose
+//! Python API wraps these functions; `python/skyroute/_core.pyi` mirrors this module.
+
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use serde_json::Value;
+use skyroute_core::plan::Plan;
+use skyroute_core::scenario::PlannerConfig;
+use std::path::PathBuf;
+
+mod convert;
+mod errors;
+mod scenario;
+
+use convert::{json_to_py, params_from, path_array};
+use errors::guard;
+use scenario::PyScenario;
+
+/// The plan JSON of scenario.md as a dict, with `path` an `(N, dim)` float64 array.
+fn plan_dict<'py>(py: Python<'py>, plan: &Plan) -> PyResult<Bound<'py, PyDict>> {
+    let mut v = serde_json::to_value(plan).map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+    let dim = plan.dim.clamp(2, 3);
+    if let Some(Value::Array(events)) = v.get_mut("events") {
+        for e in events {
+            if let Some(Value::Array(p)) = e.get_mut("position") {
+                p.truncate(dim);
+            }
+        }
+    }
+    let d = json_to_py(py, &v)?.cast_into::<PyDict>()?;
+    d.set_item("path", path_array(py, &plan.path.points, dim))?;
+    d.set_item("dim", dim)?;
+    Ok(d)
+}
+
+/// Plans `scenario` with `planner` (default: the scenario's). `params` override the
+/// scenario's `[planner.params]` when the planner is the scenario's own, and are the only
+/// parameters otherwise; the budgets override the scenario's `[planner]` budgets.
+#[pyfunction]
+#[pyo3(signature = (scenario, planner=None, params=None, max_steps=None, max_expansions=None, deadline_s=None))]
+fn plan<'py>(
+    py: Python<'py>,
+    scenario: &PyScenario,
+    planner: Option<String>,
+    params: Option<&Bound<'py, PyDict>>,
+    max_steps: Option<u64>,
+    max_expansions: Option<u64>,
+    deadline_s: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let scn = scenario.inner.clone();
+    let mut cfg = match planner {
+        Some(name) if name != scn.planner.name => PlannerConfig {
+            max_steps: scn.planner.max_steps,
+            max_expansions: scn.planner.max_expansions,
+            deadline_s: scn.planner.deadline_s,
+            ..PlannerConfig::named(&name)
+        },
+        _ => scn.planner.clone(),
+    };
+    if let Some(p) = params {
+        let given = params_from(p).map_err(|e| errors::to_py(py, e))?;
+        cfg.params.extend(given);
+    }
+    cfg.max_steps = max_steps.or(cfg.max_steps);
+    cfg.max_expansions = max_expansions.or(cfg.max_expansions);
+    cfg.deadline_s = deadline_s.or(cfg.deadline_s);
+    let plan = guard(py, move || skyroute_core::planners::plan(&scn, &cfg))?;
+    plan_dict(py, &plan)
+}
+
+/// Loads a MovingAI `.map` / `.3dmap` as a boolean array indexed `[x, y]` / `[x, y, z]`
+/// (True = blocked).
+#[pyfunction]
+fn load_movingai(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyAny>> {
+    let grid = guard(py, move || skyroute_core::movingai::load_map(&path))?;
+    Ok(convert::occupancy_array(py, &grid))
+}
+
+/// Loads a MovingAI `.scen` / `.3dscen` as a list of dicts
+/// `{bucket, start, goal, optimal}` (start/goal: cell index tuples of the map's dimension).
+#[pyfunction]
+fn load_movingai_scenarios(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyList>> {
+    let three_d = path.extension().is_some_and(|e| e == "3dscen");
+    let problems = guard(py, move || skyroute_core::movingai::load_scenarios(&path))?;
+    let dim = if three_d { 3 } else { 2 };
+    let out = PyList::empty(py);
+    for p in problems {
+        let d = PyDict::new(py);
+        d.set_item("bucket", p.bucket)?;
+        d.set_item("start", p.start[..dim].to_vec())?;
+        d.set_item("goal", p.goal[..dim].to_vec())?;
+        d.set_item("optimal", p.optimal)?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
+/// Validates an occupancy argument and returns its shape (bool or uint8, 2D or 3D);
+/// the same check `astar` applies. Raises `ShapeError` naming `field`.
+#[pyfunction]
+#[pyo3(signature = (occupancy, field="occupancy"))]
+fn check_occupancy(py: Python<'_>, occupancy: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<usize>> {
+    let g = convert::occupancy_grid(field, occupancy).map_err(|e| errors::to_py(py, e))?;
+    Ok(g.size[..g.dim].to_vec())
+}
+
+/// Panics inside the guard: lets the tests check that no panic crosses into Python.
+#[pyfunction]
+fn _panic_for_test(py: Python<'_>) -> PyResult<()> {
+    guard(py, || -> skyroute_core::Result<()> { panic!("deliberate panic for the test suite") })
+}
 
 #[pymodule]
-fn _core(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("PLANNERS", skyroute_core::planners::PLANNERS.to_vec())?;
+    m.add("DEFAULT_PLANNER", skyroute_core::scenario::DEFAULT_PLANNER)?;
+    m.add_class::<PyScenario>()?;
+    m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add_function(wrap_pyfunction!(load_movingai, m)?)?;
+    m.add_function(wrap_pyfunction!(load_movingai_scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(check_occupancy, m)?)?;
+    m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     Ok(())
 }

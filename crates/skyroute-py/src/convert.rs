@@ -1,0 +1,157 @@
+//! Conversions at the edge: JSON values to Python objects, Python values to planner
+//! parameters, paths and occupancy grids to and from numpy arrays (one copy each way).
+
+use numpy::ndarray::{Array2, ArrayViewD, ShapeBuilder};
+use numpy::prelude::*;
+use numpy::{PyArrayDyn, PyUntypedArray};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString};
+use serde_json::Value;
+use skyroute_core::geom::P3;
+use skyroute_core::grid::Grid;
+use skyroute_core::params::{ParamValue, Params};
+use skyroute_core::Error;
+
+/// A JSON value as plain Python objects (dict, list, float, int, str, bool, None).
+pub fn json_to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
+        Value::Number(n) => {
+            if let Some(i) = n.as_i64() {
+                i.into_pyobject(py)?.into_any()
+            } else if let Some(u) = n.as_u64() {
+                u.into_pyobject(py)?.into_any()
+            } else {
+                PyFloat::new(py, n.as_f64().unwrap_or(f64::NAN)).into_any()
+            }
+        }
+        Value::String(s) => PyString::new(py, s).into_any(),
+        Value::Array(a) => {
+            let items = a.iter().map(|x| json_to_py(py, x)).collect::<PyResult<Vec<_>>>()?;
+            PyList::new(py, items)?.into_any()
+        }
+        Value::Object(o) => {
+            let d = PyDict::new(py);
+            for (k, x) in o {
+                d.set_item(k, json_to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+/// Any serialisable core value as Python objects.
+pub fn to_py<'py, T: serde::Serialize>(py: Python<'py>, v: &T) -> PyResult<Bound<'py, PyAny>> {
+    let value = serde_json::to_value(v).map_err(|e| PyTypeError::new_err(e.to_string()))?;
+    json_to_py(py, &value)
+}
+
+/// One planner parameter from Python (bool, int, float or str).
+pub fn param_value(name: &str, v: &Bound<'_, PyAny>) -> skyroute_core::Result<ParamValue> {
+    if v.is_instance_of::<PyBool>() {
+        return Ok(ParamValue::Bool(v.extract().unwrap_or(false)));
+    }
+    if v.is_instance_of::<PyInt>() {
+        return v
+            .extract::<i64>()
+            .map(ParamValue::Int)
+            .map_err(|_| Error::param(name, v.to_string(), "integer out of range"));
+    }
+    if let Ok(x) = v.extract::<f64>() {
+        return Ok(ParamValue::Float(x));
+    }
+    if let Ok(s) = v.extract::<String>() {
+        return Ok(ParamValue::Str(s));
+    }
+    Err(Error::param(name, v.to_string(), "must be a bool, int, float or str"))
+}
+
+/// A `{name: value}` dict of planner parameters.
+pub fn params_from(d: &Bound<'_, PyDict>) -> skyroute_core::Result<Params> {
+    let mut out = Params::new();
+    for (k, v) in d.iter() {
+        let name: String = k.extract().map_err(|_| Error::param(k.to_string(), "", "parameter names must be str"))?;
+        let value = param_value(&name, &v)?;
+        out.insert(name, value);
+    }
+    Ok(out)
+}
+
+/// The first `dim` coordinates of each point as an `(N, dim)` float64 array.
+pub fn path_array<'py>(py: Python<'py>, points: &[P3], dim: usize) -> Bound<'py, PyAny> {
+    let dim = dim.clamp(2, 3);
+    let flat: Vec<f64> = points.iter().flat_map(|p| p[..dim].iter().copied()).collect();
+    let arr = Array2::from_shape_vec((points.len(), dim), flat).expect("length is N * dim");
+    arr.into_pyarray(py).into_any()
+}
+
+/// A grid's occupancy as a boolean array indexed `[x, y]` or `[x, y, z]` (True = blocked).
+pub fn occupancy_array<'py>(py: Python<'py>, g: &Grid) -> Bound<'py, PyAny> {
+    // The flat index is x + nx * (y + ny * z): Fortran order of the shape (nx, ny[, nz]).
+    let shape: Vec<usize> = g.size[..g.dim].to_vec();
+    let arr = numpy::ndarray::ArrayD::from_shape_vec(shape.f(), g.blocked.clone()).expect("length is the product");
+    arr.into_pyarray(py).into_any()
+}
+
+/// Reads an occupancy argument: a 2D or 3D numpy array of bool or uint8 (non-zero =
+/// blocked), indexed `[x, y]` or `[x, y, z]`. Anything else is [`Error::Shape`] naming
+/// the argument.
+pub fn occupancy_grid(field: &str, obj: &Bound<'_, PyAny>) -> skyroute_core::Result<Grid> {
+    let shape_err = |expected: &str, got: String| Error::Shape { field: field.into(), expected: expected.into(), got };
+    let expected = "a 2D or 3D numpy array of bool or uint8";
+    let arr = obj.cast::<PyUntypedArray>().map_err(|_| {
+        let t = obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into());
+        shape_err(expected, format!("an object of type {t}"))
+    })?;
+    let ndim = arr.ndim();
+    let dtype = arr.dtype().to_string();
+    if ndim != 2 && ndim != 3 {
+        return Err(shape_err(expected, format!("a {ndim}D array of {dtype} with shape {:?}", arr.shape())));
+    }
+    if arr.shape().contains(&0) {
+        return Err(shape_err("a non-empty array", format!("shape {:?}", arr.shape())));
+    }
+    let mut size = [1usize; 3];
+    size[..ndim].copy_from_slice(arr.shape());
+    let mut g = Grid::new(ndim, size, [0.0; 3], 1.0);
+    let fill = |g: &mut Grid, view: ArrayViewD<'_, bool>| {
+        for (ix, &b) in view.indexed_iter() {
+            let c = [ix[0], ix[1], if ndim == 3 { ix[2] } else { 0 }];
+            let i = g.index(c);
+            g.blocked[i] = b;
+        }
+    };
+    if let Ok(a) = arr.cast::<PyArrayDyn<bool>>() {
+        let ro = a.try_readonly().map_err(|e| shape_err(expected, e.to_string()))?;
+        fill(&mut g, ro.as_array());
+    } else if let Ok(a) = arr.cast::<PyArrayDyn<u8>>() {
+        let ro = a.try_readonly().map_err(|e| shape_err(expected, e.to_string()))?;
+        fill(&mut g, ro.as_array().mapv(|v| v != 0).view());
+    } else {
+        return Err(shape_err(expected, format!("a {ndim}D array of {dtype}")));
+    }
+    Ok(g)
+}
+
+/// A cell index argument (`start`, `goal`) of a grid with `dim` axes.
+pub fn cell(field: &str, obj: &Bound<'_, PyAny>, dim: usize) -> skyroute_core::Result<[usize; 3]> {
+    let v: Vec<i64> = obj.extract().map_err(|_| Error::Shape {
+        field: field.into(),
+        expected: format!("a sequence of {dim} integer cell indices"),
+        got: obj.repr().map(|r| r.to_string()).unwrap_or_default(),
+    })?;
+    if v.len() != dim {
+        return Err(Error::Shape {
+            field: field.into(),
+            expected: format!("{dim} integer cell indices"),
+            got: format!("{} values {v:?}", v.len()),
+        });
+    }
+    let mut c = [0usize; 3];
+    for (k, x) in v.iter().enumerate() {
+        c[k] = usize::try_from(*x).map_err(|_| Error::endpoint(field, &v, "cell indices must not be negative"))?;
+    }
+    Ok(c)
+}

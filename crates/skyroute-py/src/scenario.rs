@@ -1,0 +1,198 @@
+//! `skyroute._core.Scenario`: a loaded, validated scenario (world + problem).
+
+use crate::convert::json_to_py;
+use crate::errors::{guard, IntoPyResult};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use serde_json::{json, Map, Value};
+use skyroute_core::scenario::Scenario;
+use std::path::{Path, PathBuf};
+
+/// A loaded, validated scenario. Build one with `Scenario.load`, `Scenario.from_toml` or
+/// `Scenario.from_json`; it never changes except through `reseed`.
+#[pyclass(name = "Scenario", module = "skyroute._core")]
+pub struct PyScenario {
+    pub inner: Scenario,
+}
+
+/// Keeps the first `dim` coordinates of the point-valued keys of a shape or threat dict,
+/// and drops keys whose value is null (an omitted optional key of the scenario file).
+fn file_keys(mut v: Value, dim: usize) -> Value {
+    if let Value::Object(o) = &mut v {
+        o.retain(|_, x| !x.is_null());
+        for key in ["center", "min", "max"] {
+            if let Some(Value::Array(a)) = o.get_mut(key) {
+                a.truncate(dim);
+            }
+        }
+    }
+    v
+}
+
+fn non_null(v: Value) -> Value {
+    match v {
+        Value::Object(o) => Value::Object(o.into_iter().filter(|(_, x)| !x.is_null()).collect::<Map<_, _>>()),
+        other => other,
+    }
+}
+
+impl PyScenario {
+    fn d(&self) -> usize {
+        self.inner.world.dim
+    }
+
+    fn point(&self, p: [f64; 3]) -> Vec<f64> {
+        p[..self.d()].to_vec()
+    }
+
+    fn obstacles_json(&self) -> Value {
+        let d = self.d();
+        Value::Array(
+            self.inner
+                .world
+                .obstacles
+                .iter()
+                .map(|s| file_keys(serde_json::to_value(s).unwrap_or(Value::Null), d))
+                .collect(),
+        )
+    }
+
+    fn threats_json(&self) -> Value {
+        let d = self.d();
+        Value::Array(
+            self.inner
+                .world
+                .threats
+                .iter()
+                .map(|t| file_keys(serde_json::to_value(t).unwrap_or(Value::Null), d))
+                .collect(),
+        )
+    }
+
+    fn planner_json(&self) -> Value {
+        serde_json::to_value(&self.inner.planner).unwrap_or(Value::Null)
+    }
+
+    /// The resolved scenario, as docs/architecture.md describes `Plan.to_dict()["scenario"]`.
+    pub fn to_json_value(&self) -> Value {
+        let s = &self.inner;
+        let d = self.d();
+        json!({
+            "name": s.name,
+            "dim": d,
+            "bounds": s.world.bounds[..d].to_vec(),
+            "resolution": s.world.resolution,
+            "start": self.point(s.start),
+            "goal": self.point(s.goal),
+            "uav": s.uav,
+            "obstacles": self.obstacles_json(),
+            "threats": self.threats_json(),
+            "map": s.world.map_source,
+            "geo_origin": s.geo_origin,
+            "cost": s.cost,
+            "constraints": non_null(serde_json::to_value(&s.constraints).unwrap_or(Value::Null)),
+            "planner": self.planner_json(),
+            "random": s.random,
+        })
+    }
+}
+
+#[pymethods]
+impl PyScenario {
+    /// Reads a scenario file (`.toml`, or `.json`).
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        guard(py, move || Scenario::load(&path)).map(|inner| PyScenario { inner })
+    }
+
+    /// Parses a TOML scenario; `base_dir` resolves relative map paths.
+    #[staticmethod]
+    #[pyo3(signature = (text, base_dir=None))]
+    fn from_toml(py: Python<'_>, text: &str, base_dir: Option<PathBuf>) -> PyResult<Self> {
+        guard(py, || Scenario::from_toml_str(text, base_dir.as_deref())).map(|inner| PyScenario { inner })
+    }
+
+    /// Parses a JSON scenario (the same structure as the TOML file).
+    #[staticmethod]
+    #[pyo3(signature = (text, base_dir=None))]
+    fn from_json(py: Python<'_>, text: &str, base_dir: Option<PathBuf>) -> PyResult<Self> {
+        guard(py, || Scenario::from_json_str(text, base_dir.as_deref().map(Path::new)))
+            .map(|inner| PyScenario { inner })
+    }
+
+    /// Replaces the generated obstacles with those of another seed.
+    fn reseed(&mut self, py: Python<'_>, seed: u64) -> PyResult<()> {
+        self.inner.reseed(seed).py_err(py)
+    }
+
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name.clone()
+    }
+
+    #[getter]
+    fn dim(&self) -> usize {
+        self.inner.world.dim
+    }
+
+    #[getter]
+    fn bounds(&self) -> Vec<(f64, f64)> {
+        self.inner.world.bounds[..self.d()].iter().map(|b| (b[0], b[1])).collect()
+    }
+
+    #[getter]
+    fn resolution(&self) -> f64 {
+        self.inner.world.resolution
+    }
+
+    #[getter]
+    fn start(&self) -> Vec<f64> {
+        self.point(self.inner.start)
+    }
+
+    #[getter]
+    fn goal(&self) -> Vec<f64> {
+        self.point(self.inner.goal)
+    }
+
+    #[getter]
+    fn uav<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::convert::to_py(py, &self.inner.uav)
+    }
+
+    #[getter]
+    fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.obstacles_json())
+    }
+
+    #[getter]
+    fn threats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.threats_json())
+    }
+
+    #[getter]
+    fn geo_origin(&self) -> Option<(f64, f64, f64)> {
+        self.inner.geo_origin.map(|o| (o[0], o[1], o[2]))
+    }
+
+    #[getter]
+    fn planner<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.planner_json())
+    }
+
+    /// The resolved scenario as a dict (generated obstacles included).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        Ok(json_to_py(py, &self.to_json_value())?.cast_into::<PyDict>()?)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario(name={:?}, dim={}, obstacles={}, threats={}, planner={:?})",
+            self.inner.name,
+            self.d(),
+            self.inner.world.obstacles.len(),
+            self.inner.world.threats.len(),
+            self.inner.planner.name
+        )
+    }
+}

@@ -1,0 +1,131 @@
+"""The exception hierarchy of skyroute.
+
+Bad input raises one of these; outcomes of planning (no path, a budget hit, a trap) are
+not exceptions but a :attr:`skyroute.Plan.status`. Every exception carries ``.field``
+(the scenario field, parameter or argument it is about, e.g. ``"mission.start"``) and
+``.value`` (the offending value, as text). The native core maps each of its error
+variants to exactly one class here.
+
+    SkyrouteError(Exception)
+    ├── ScenarioError(SkyrouteError, ValueError)
+    │   ├── ScenarioSyntaxError      .line (1-based, 0 when unknown)
+    │   ├── UnknownKeyError          .line
+    │   ├── InvalidValueError
+    │   └── ShapeError               wrong array shape or dtype
+    ├── PlanningError(SkyrouteError, ValueError)
+    │   ├── EndpointError            start/goal out of bounds or inside an obstacle
+    │   ├── ParameterError
+    │   └── UnknownPlannerError
+    └── FileError(SkyrouteError, OSError)   a file that cannot be read
+
+Example:
+
+>>> import skyroute
+>>> try:
+...     skyroute.loads_scenario("[world]\\nbounds = [[0, 10], [0, 10]]\\n"
+...                             "[mission]\\nstart = [1, 1]\\ngoal = [20, 5]\\n")
+... except skyroute.EndpointError as e:
+...     print(e.field, e.value)
+mission.goal [20.0, 5.0]
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "EndpointError",
+    "FileError",
+    "InvalidValueError",
+    "ParameterError",
+    "PlanningError",
+    "ScenarioError",
+    "ScenarioSyntaxError",
+    "ShapeError",
+    "SkyrouteError",
+    "UnknownKeyError",
+    "UnknownPlannerError",
+]
+
+
+class SkyrouteError(Exception):
+    """Base class of every skyroute error; ``.field`` and ``.value`` say what was wrong."""
+
+    field: str | None
+    value: str | None
+
+    def __init__(
+        self, message: str, *, field: str | None = None, value: str | None = None
+    ) -> None:
+        super().__init__(message)
+        self.field = field
+        self.value = value
+
+
+class ScenarioError(SkyrouteError, ValueError):
+    """The scenario (or another input file or array) is malformed or out of its domain."""
+
+
+class ScenarioSyntaxError(ScenarioError):
+    """A file that cannot be parsed; ``.line`` is 1-based (0 when unknown)."""
+
+    line: int
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        field: str | None = None,
+        value: str | None = None,
+        line: int = 0,
+    ) -> None:
+        super().__init__(message, field=field, value=value)
+        self.line = line
+
+
+class UnknownKeyError(ScenarioError):
+    """A key the scenario format does not know (a typo); ``.field`` names it."""
+
+    line: int
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        field: str | None = None,
+        value: str | None = None,
+        line: int = 0,
+    ) -> None:
+        super().__init__(message, field=field, value=value)
+        self.line = line
+
+
+class InvalidValueError(ScenarioError):
+    """A field whose value is outside its domain (NaN, a negative radius, ...)."""
+
+
+class ShapeError(ScenarioError):
+    """An array argument with the wrong shape or element type."""
+
+
+class PlanningError(SkyrouteError, ValueError):
+    """The planning request cannot be carried out as asked."""
+
+
+class EndpointError(PlanningError):
+    """A start or goal out of bounds or inside an (inflated) obstacle."""
+
+
+class ParameterError(PlanningError):
+    """A planner parameter that is unknown or has a bad value."""
+
+
+class UnknownPlannerError(PlanningError):
+    """A planner name that does not exist; see :data:`skyroute.PLANNERS`."""
+
+
+class FileError(SkyrouteError, OSError):
+    """A file that cannot be read (missing, unreadable)."""
+
+    def __init__(
+        self, message: str, *, field: str | None = None, value: str | None = None
+    ) -> None:
+        SkyrouteError.__init__(self, message, field=field, value=value)
