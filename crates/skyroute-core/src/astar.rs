@@ -1,1 +1,788 @@
-//! The one A* engine (placeholder: written by the grid-search work).
+//! The one A* engine (style.md, principles 4 and 8): written once, generic over a
+//! [`Graph`] (successors, heuristic, goal test), with flat per-node buffers that are
+//! reused across queries (a generation stamp marks what belongs to the current query, so
+//! nothing is cleared between searches), a binary heap with lazy deletion, ties broken
+//! towards the larger `g`, an expansion budget and a deadline.
+//!
+//! On top of it sit the grid graphs: 2D 8-connected and 3D 26-connected occupancy grids
+//! with move lengths `1, sqrt2, sqrt3` (times the resolution), the octile heuristic, an
+//! optional heuristic weight and the corner rule (MovingAI's no-corner-cutting, or
+//! corner cutting allowed). [`grid_astar`] is the grid-level entry point the Python
+//! binding calls; [`GridMap`] prepares a grid once for many queries.
+//!
+//! A node is *expanded* when it is taken from the open list and its successors are
+//! generated; the goal's own pop is not an expansion. `max_expansions = N` allows at most
+//! `N` expansions. Closed nodes are never reopened (with the default weight 1 and the
+//! consistent heuristics used here, none would need to be).
+
+use crate::cost::CostModel;
+use crate::error::{Error, Result};
+use crate::geom::P3;
+use crate::grid::Grid;
+use crate::planners::Deadline;
+use crate::world::World;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// A graph the engine can search. Nodes are `u32` ids in `0..num_nodes()`.
+pub trait Graph {
+    /// Number of node ids; every id handed to or returned by the graph is below it.
+    fn num_nodes(&self) -> usize;
+    /// An admissible estimate of the remaining cost from `node` to a goal.
+    fn heuristic(&self, node: u32) -> f64;
+    /// True when `node` is a goal.
+    fn is_goal(&self, node: u32) -> bool;
+    /// Calls `visit(successor, edge_cost)` for every successor of `node`; costs are >= 0.
+    fn successors<F: FnMut(u32, f64)>(&self, node: u32, visit: F);
+}
+
+/// How a search ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SearchStatus {
+    /// A goal was reached; the path ends at it.
+    Found,
+    /// The open list ran empty: no goal is reachable.
+    NoPath,
+    /// `max_expansions` was reached first.
+    Budget,
+    /// The deadline passed first.
+    Deadline,
+}
+
+impl SearchStatus {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            SearchStatus::Found => "found",
+            SearchStatus::NoPath => "no_path",
+            SearchStatus::Budget => "budget",
+            SearchStatus::Deadline => "deadline",
+        }
+    }
+}
+
+/// Weight and budgets of one search.
+#[derive(Debug, Clone, Copy)]
+pub struct SearchLimits {
+    /// `f = g + heuristic_weight * h`; must be finite and >= 1 (1: optimal).
+    pub heuristic_weight: f64,
+    /// At most this many expansions (`None`: unlimited).
+    pub max_expansions: Option<u64>,
+    /// Checked every 1024 expansions.
+    pub deadline: Deadline,
+}
+
+impl Default for SearchLimits {
+    fn default() -> Self {
+        SearchLimits { heuristic_weight: 1.0, max_expansions: None, deadline: Deadline::from_secs(None) }
+    }
+}
+
+/// The answer of one search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SearchResult {
+    pub status: SearchStatus,
+    /// Found: start to goal. Otherwise the partial path from the start to the expanded
+    /// node with the smallest heuristic (the nearest to the goal by the estimate).
+    pub path: Vec<u32>,
+    /// `g` of the path's last node.
+    pub cost: f64,
+    pub expansions: u64,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Slot {
+    g: f64,
+    parent: u32,
+    /// `2 * generation` = seen in this query, `2 * generation + 1` = closed.
+    stamp: u32,
+}
+
+/// An open-list entry; the heap pops the smallest `f`, then the largest `g`.
+#[derive(Debug, Clone, Copy)]
+struct Entry {
+    f: f64,
+    g: f64,
+    node: u32,
+}
+
+impl PartialEq for Entry {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o) == Ordering::Equal
+    }
+}
+impl Eq for Entry {}
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Entry {
+    #[inline]
+    fn cmp(&self, o: &Self) -> Ordering {
+        // BinaryHeap is a max-heap: "greater" = popped first = smaller f, then larger g.
+        o.f.total_cmp(&self.f).then(self.g.total_cmp(&o.g))
+    }
+}
+
+const NO_PARENT: u32 = u32::MAX;
+
+/// The engine's reusable buffers. One `AStar` serves any number of queries on graphs of
+/// any size (it grows to the largest); nothing is cleared between queries.
+///
+/// ```
+/// use skyroute_core::astar::{AStar, Graph, SearchLimits, SearchStatus};
+/// // A line 0 - 1 - 2 - ... - 9 with unit edges; goal 9.
+/// struct Line;
+/// impl Graph for Line {
+///     fn num_nodes(&self) -> usize { 10 }
+///     fn heuristic(&self, n: u32) -> f64 { (9 - n) as f64 }
+///     fn is_goal(&self, n: u32) -> bool { n == 9 }
+///     fn successors<F: FnMut(u32, f64)>(&self, n: u32, mut visit: F) {
+///         if n > 0 { visit(n - 1, 1.0) }
+///         if n < 9 { visit(n + 1, 1.0) }
+///     }
+/// }
+/// let mut astar = AStar::new();
+/// let r = astar.run(&Line, 2, &SearchLimits::default()).unwrap();
+/// assert_eq!(r.status, SearchStatus::Found);
+/// assert_eq!(r.path, (2..10).collect::<Vec<u32>>());
+/// assert_eq!(r.cost, 7.0);
+/// assert_eq!(r.expansions, 7);
+/// ```
+#[derive(Debug, Default)]
+pub struct AStar {
+    slots: Vec<Slot>,
+    generation: u32,
+    heap: BinaryHeap<Entry>,
+}
+
+impl AStar {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Starts a query over `n` nodes: grows the buffers and bumps the generation.
+    fn begin(&mut self, n: usize) -> (u32, u32) {
+        if self.slots.len() < n {
+            self.slots.resize(n, Slot::default());
+        }
+        self.heap.clear();
+        if self.generation >= (u32::MAX >> 1) - 1 {
+            // Stamps would wrap: forget every old stamp once.
+            self.slots.iter_mut().for_each(|s| s.stamp = 0);
+            self.generation = 0;
+        }
+        self.generation += 1;
+        (2 * self.generation, 2 * self.generation + 1)
+    }
+
+    /// Searches `graph` from `start`. Errors: `start` not a node of the graph, a
+    /// heuristic weight that is not finite or below 1.
+    pub fn run<G: Graph>(&mut self, graph: &G, start: u32, limits: &SearchLimits) -> Result<SearchResult> {
+        let w = limits.heuristic_weight;
+        if !(w.is_finite() && w >= 1.0) {
+            return Err(Error::invalid("heuristic_weight", w, "must be a finite number >= 1"));
+        }
+        let n = graph.num_nodes();
+        if n >= NO_PARENT as usize {
+            return Err(Error::invalid("graph.num_nodes", n, format!("must be below {NO_PARENT}")));
+        }
+        if start as usize >= n {
+            return Err(Error::invalid("start", start, format!("is not a node of a graph of {n} nodes")));
+        }
+        let (open, closed) = self.begin(n);
+        let slots = &mut self.slots;
+        let heap = &mut self.heap;
+        slots[start as usize] = Slot { g: 0.0, parent: NO_PARENT, stamp: open };
+        let h0 = graph.heuristic(start);
+        heap.push(Entry { f: w * h0, g: 0.0, node: start });
+        let mut best = (h0, start);
+        let mut expansions = 0u64;
+        let max_exp = limits.max_expansions.unwrap_or(u64::MAX);
+        let mut status = SearchStatus::NoPath;
+        let mut last = start;
+        while let Some(e) = heap.pop() {
+            let node = e.node;
+            let s = slots[node as usize];
+            if s.stamp == closed || e.g > s.g {
+                continue; // stale entry
+            }
+            if graph.is_goal(node) {
+                status = SearchStatus::Found;
+                last = node;
+                break;
+            }
+            if expansions >= max_exp {
+                status = SearchStatus::Budget;
+                break;
+            }
+            if expansions & 1023 == 0 && limits.deadline.passed() {
+                status = SearchStatus::Deadline;
+                break;
+            }
+            expansions += 1;
+            slots[node as usize].stamp = closed;
+            let hn = (e.f - e.g) / w;
+            if hn < best.0 {
+                best = (hn, node);
+            }
+            let g = s.g;
+            graph.successors(node, |succ, c| {
+                let ng = g + c;
+                let t = &mut slots[succ as usize];
+                if t.stamp == closed || (t.stamp == open && ng >= t.g) {
+                    return;
+                }
+                *t = Slot { g: ng, parent: node, stamp: open };
+                heap.push(Entry { f: ng + w * graph.heuristic(succ), g: ng, node: succ });
+            });
+        }
+        if status != SearchStatus::Found {
+            last = best.1;
+        }
+        // Walk the parents back; a path has at most `expansions + 1` nodes.
+        let mut path = Vec::new();
+        let mut cur = last;
+        for _ in 0..=expansions + 1 {
+            path.push(cur);
+            let p = slots[cur as usize].parent;
+            if p == NO_PARENT {
+                break;
+            }
+            cur = p;
+        }
+        path.reverse();
+        Ok(SearchResult { status, path, cost: slots[last as usize].g, expansions })
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Grid graphs.
+
+const SQRT2: f64 = std::f64::consts::SQRT_2;
+/// sqrt(3), to the last bit.
+const SQRT3: f64 = 1.732_050_807_568_877_2;
+
+/// Options of a grid search (the keyword arguments of `skyroute.astar`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridSearchOptions {
+    /// `false` (default): MovingAI's rule, a diagonal move needs every cell of the box it
+    /// spans free. `true`: a diagonal move needs only its target cell free.
+    pub corner_cutting: bool,
+    /// `f = g + heuristic_weight * h`; >= 1 (default 1: optimal paths).
+    pub heuristic_weight: f64,
+    /// Expansion budget (`None`: unlimited).
+    pub max_expansions: Option<u64>,
+    /// Wall-clock deadline in seconds (`None`: none); must be > 0.
+    pub deadline_s: Option<f64>,
+}
+
+impl Default for GridSearchOptions {
+    fn default() -> Self {
+        GridSearchOptions { corner_cutting: false, heuristic_weight: 1.0, max_expansions: None, deadline_s: None }
+    }
+}
+
+impl GridSearchOptions {
+    /// Checks the weight and the deadline, naming the field.
+    pub fn validate(&self) -> Result<()> {
+        let w = self.heuristic_weight;
+        if !(w.is_finite() && w >= 1.0) {
+            return Err(Error::invalid("heuristic_weight", w, "must be a finite number >= 1"));
+        }
+        if let Some(d) = self.deadline_s {
+            if !(d.is_finite() && d > 0.0) {
+                return Err(Error::invalid("deadline_s", d, "must be a finite number > 0"));
+            }
+        }
+        Ok(())
+    }
+
+    fn limits(&self) -> SearchLimits {
+        SearchLimits {
+            heuristic_weight: self.heuristic_weight,
+            max_expansions: self.max_expansions,
+            deadline: Deadline::from_secs(self.deadline_s),
+        }
+    }
+}
+
+/// A grid path: node coordinates (start first), its cost and the search's statistics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridPath {
+    pub status: SearchStatus,
+    /// Found: start to goal. Otherwise the partial path towards the goal (see
+    /// [`SearchResult::path`]).
+    pub nodes: Vec<[usize; 3]>,
+    /// Path cost: its length in metres (`cells * resolution`) in pure-length mode.
+    pub cost: f64,
+    pub expansions: u64,
+}
+
+/// The 26 (3D) or 8 (2D) moves in a fixed order, with their neighbourhood bit
+/// `(dx+1) + 3 (dy+1) + 9 (dz+1)` in the 3x3x3 block around a node.
+fn moves(dim: usize) -> Vec<[i32; 3]> {
+    let zs: &[i32] = if dim == 3 { &[-1, 0, 1] } else { &[0] };
+    let mut out = Vec::new();
+    for &dz in zs {
+        for dy in -1..=1 {
+            for dx in -1..=1 {
+                if (dx, dy, dz) != (0, 0, 0) {
+                    out.push([dx, dy, dz]);
+                }
+            }
+        }
+    }
+    out
+}
+
+#[inline]
+fn nbit(d: [i32; 3]) -> u32 {
+    ((d[0] + 1) + 3 * (d[1] + 1) + 9 * (d[2] + 1)) as u32
+}
+
+/// A grid prepared for searching: a free/blocked byte per node with a blocked border of
+/// one cell (so neighbours never need bounds checks), precomputed index offsets per move
+/// and the cells each move needs free under both corner rules. Build it once and run
+/// many queries on it with [`GridMap::astar`].
+#[derive(Debug, Clone)]
+pub struct GridMap {
+    pub dim: usize,
+    /// Nodes per axis of the source grid (`size[2] == 1` in 2D).
+    pub size: [usize; 3],
+    pub resolution: f64,
+    pdims: [usize; 3],
+    /// 1 = free, padded layout.
+    free: Vec<u8>,
+    /// Offsets of the 3x3(x3) neighbourhood cells, by neighbourhood bit.
+    block_off: Vec<(u32, isize)>,
+    moves: Vec<[i32; 3]>,
+    move_off: Vec<isize>,
+    move_len: Vec<f64>,
+    /// Neighbourhood bits that must be free, per move: no-corner-cutting, corner-cutting.
+    need_box: Vec<u32>,
+    need_target: Vec<u32>,
+}
+
+impl GridMap {
+    /// Prepares `grid`. Errors: a dimension other than 2/3, a `blocked` vector of the wrong
+    /// length, or a grid too large for 32-bit node ids.
+    pub fn new(grid: &Grid) -> Result<Self> {
+        let dim = grid.dim;
+        if dim != 2 && dim != 3 {
+            return Err(Error::invalid("grid.dim", dim, "must be 2 or 3"));
+        }
+        let size = grid.size;
+        let n: usize = size.iter().product();
+        if grid.blocked.len() != n || n == 0 {
+            return Err(Error::Shape {
+                field: "grid.blocked".into(),
+                expected: format!("{n} > 0 cells for size {size:?}"),
+                got: format!("{}", grid.blocked.len()),
+            });
+        }
+        let pdims = if dim == 3 { [size[0] + 2, size[1] + 2, size[2] + 2] } else { [size[0] + 2, size[1] + 2, 1] };
+        let pn = pdims[0] as u128 * pdims[1] as u128 * pdims[2] as u128;
+        if pn >= NO_PARENT as u128 {
+            return Err(Error::invalid("grid.size", size, "too many cells for 32-bit node ids"));
+        }
+        let mut free = vec![0u8; pn as usize];
+        let zpad = usize::from(dim == 3);
+        for z in 0..size[2] {
+            for y in 0..size[1] {
+                let src = size[0] * (y + size[1] * z);
+                let dst = 1 + pdims[0] * ((y + 1) + pdims[1] * (z + zpad));
+                for x in 0..size[0] {
+                    free[dst + x] = u8::from(!grid.blocked[src + x]);
+                }
+            }
+        }
+        let (sx, sy) = (1isize, pdims[0] as isize);
+        let sz = (pdims[0] * pdims[1]) as isize;
+        let off = |d: [i32; 3]| d[0] as isize * sx + d[1] as isize * sy + d[2] as isize * sz;
+        let mv = moves(dim);
+        let block_off = mv.iter().map(|&d| (nbit(d), off(d))).collect();
+        let r = grid.resolution;
+        let mut move_off = Vec::new();
+        let mut move_len = Vec::new();
+        let mut need_box = Vec::new();
+        let mut need_target = Vec::new();
+        for &d in &mv {
+            move_off.push(off(d));
+            let k = d.iter().filter(|&&v| v != 0).count();
+            move_len.push(r * [0.0, 1.0, SQRT2, SQRT3][k]);
+            need_target.push(1u32 << nbit(d));
+            let mut m = 0u32;
+            for &e in &mv {
+                // e is in the box spanned by d: on every axis e is 0 or d's component.
+                if (0..3).all(|a| e[a] == 0 || e[a] == d[a]) {
+                    m |= 1 << nbit(e);
+                }
+            }
+            need_box.push(m);
+        }
+        Ok(GridMap {
+            dim,
+            size,
+            resolution: r,
+            pdims,
+            free,
+            block_off,
+            moves: mv,
+            move_off,
+            move_len,
+            need_box,
+            need_target,
+        })
+    }
+
+    /// The node id (padded index) of grid coordinates `c` (not checked).
+    #[inline]
+    pub fn id(&self, c: [usize; 3]) -> u32 {
+        let z = if self.dim == 3 { c[2] + 1 } else { 0 };
+        ((c[0] + 1) + self.pdims[0] * ((c[1] + 1) + self.pdims[1] * z)) as u32
+    }
+
+    /// Grid coordinates of a node id.
+    #[inline]
+    pub fn coord(&self, id: u32) -> [usize; 3] {
+        let (i, px, py) = (id as usize, self.pdims[0], self.pdims[1]);
+        let x = i % px - 1;
+        let t = i / px;
+        let y = t % py - 1;
+        let z = if self.dim == 3 { t / py - 1 } else { 0 };
+        [x, y, z]
+    }
+
+    #[inline]
+    fn icoord(&self, id: u32) -> [i32; 3] {
+        let (i, px, py) = (id, self.pdims[0] as u32, self.pdims[1] as u32);
+        let t = i / px;
+        [(i % px) as i32, (t % py) as i32, (t / py) as i32]
+    }
+
+    /// True when grid coordinates `c` are a free node.
+    pub fn is_free(&self, c: [usize; 3]) -> bool {
+        self.in_range(c) && self.free[self.id(c) as usize] == 1
+    }
+
+    fn in_range(&self, c: [usize; 3]) -> bool {
+        (0..3).all(|k| c[k] < self.size[k])
+    }
+
+    /// The neighbourhood bits of the free cells around node `id`.
+    #[inline]
+    fn free_bits(&self, id: u32) -> u32 {
+        let mut m = 0;
+        for &(bit, o) in &self.block_off {
+            m |= (self.free[(id as isize + o) as usize] as u32) << bit;
+        }
+        m
+    }
+
+    /// Node coordinates checked for a search endpoint.
+    fn endpoint(&self, field: &str, c: [usize; 3]) -> Result<u32> {
+        let shown = &c[..self.dim];
+        if !self.in_range(c) {
+            return Err(Error::endpoint(
+                field,
+                shown,
+                format!("is outside the grid of size {:?}", &self.size[..self.dim]),
+            ));
+        }
+        if self.free[self.id(c) as usize] == 0 {
+            return Err(Error::endpoint(field, shown, "is a blocked cell"));
+        }
+        Ok(self.id(c))
+    }
+
+    /// Pure-length A* from `start` to `goal` (grid coordinates; `z = 0` in 2D).
+    pub fn astar(
+        &self,
+        start: [usize; 3],
+        goal: [usize; 3],
+        opts: &GridSearchOptions,
+        search: &mut GridSearch,
+    ) -> Result<GridPath> {
+        self.astar_with(start, goal, opts, &GridCost::Length, search)
+    }
+
+    /// A* from `start` to `goal` with the edge costs of `cost`.
+    pub fn astar_with(
+        &self,
+        start: [usize; 3],
+        goal: [usize; 3],
+        opts: &GridSearchOptions,
+        cost: &GridCost<'_>,
+        search: &mut GridSearch,
+    ) -> Result<GridPath> {
+        opts.validate()?;
+        let s = self.endpoint("start", start)?;
+        let g = self.endpoint("goal", goal)?;
+        let limits = opts.limits();
+        let need = if opts.corner_cutting { &self.need_target } else { &self.need_box };
+        let goal_c = self.icoord(g);
+        let r = match cost {
+            GridCost::Length => {
+                let graph =
+                    GridGraph { map: self, need, goal: g, goal_c, edge: LengthCost, h: HeuristicScale::length(self) };
+                search.astar.run(&graph, s, &limits)?
+            }
+            GridCost::Mission(m) => {
+                m.check(self)?;
+                let graph = GridGraph { map: self, need, goal: g, goal_c, edge: m.edge(self), h: m.heuristic(self) };
+                search.astar.run(&graph, s, &limits)?
+            }
+        };
+        Ok(GridPath {
+            status: r.status,
+            nodes: r.path.iter().map(|&id| self.coord(id)).collect(),
+            cost: r.cost,
+            expansions: r.expansions,
+        })
+    }
+}
+
+/// Reusable search buffers for grid searches (one per thread; reuse it across queries).
+#[derive(Debug, Default)]
+pub struct GridSearch {
+    astar: AStar,
+}
+
+impl GridSearch {
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+/// What a grid edge costs.
+#[derive(Debug, Clone, Copy)]
+pub enum GridCost<'a> {
+    /// The edge's length (unit weights): 1, sqrt2, sqrt3 times the resolution.
+    Length,
+    /// The mission cost `w_fuel * fuel + w_threat * exposure` of mission.md.
+    Mission(&'a MissionCost<'a>),
+}
+
+/// Mission edge costs on a grid: `w_fuel * CostModel::segment_fuel(a, b) + w_threat *
+/// CostModel::segment_exposure(world, a, b, world.resolution / 2)` between the nodes'
+/// world points, so that A*'s cost of a node path is what `CostModel::path_cost` reports.
+/// Exposure is computed only on edges with an end within reach of a threat
+/// ([`MissionCost::new`] marks those nodes once).
+#[derive(Debug, Clone)]
+pub struct MissionCost<'a> {
+    pub world: &'a World,
+    pub model: CostModel,
+    /// The grid the search runs on (node positions).
+    pub grid: &'a Grid,
+    /// Per grid node (grid index order): some threat's density may be non-zero on an
+    /// edge that touches this node.
+    near_threat: Vec<bool>,
+}
+
+impl<'a> MissionCost<'a> {
+    /// Prepares mission costs for searches on `grid` (normally `Grid::rasterise(world, ..)`).
+    pub fn new(world: &'a World, model: CostModel, grid: &'a Grid) -> Self {
+        let mut near_threat = vec![false; grid.len()];
+        let reach = SQRT3 * grid.resolution * 1.000_001;
+        for t in &world.threats {
+            if t.intensity <= 0.0 {
+                continue;
+            }
+            let rr = t.radius + reach;
+            if let Some((lo, hi)) = grid.node_box(t.center, rr) {
+                for z in lo[2]..=hi[2] {
+                    for y in lo[1]..=hi[1] {
+                        for x in lo[0]..=hi[0] {
+                            let c = [x, y, z];
+                            let p = grid.point(c);
+                            let d2: f64 = (0..grid.dim).map(|k| (p[k] - t.center[k]).powi(2)).sum();
+                            if d2 <= rr * rr {
+                                near_threat[grid.index(c)] = true;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        MissionCost { world, model, grid, near_threat }
+    }
+
+    fn check(&self, map: &GridMap) -> Result<()> {
+        if map.size != self.grid.size || map.dim != self.grid.dim {
+            return Err(Error::invalid(
+                "cost.grid.size",
+                self.grid.size,
+                format!("must match the searched grid's size {:?}", map.size),
+            ));
+        }
+        Ok(())
+    }
+
+    fn edge<'b>(&'b self, map: &GridMap) -> MissionEdge<'b> {
+        let fuel = map
+            .moves
+            .iter()
+            .map(|d| {
+                let r = map.resolution;
+                let b = [d[0] as f64 * r, d[1] as f64 * r, d[2] as f64 * r];
+                self.model.w_fuel * self.model.segment_fuel([0.0; 3], b)
+            })
+            .collect();
+        MissionEdge { cost: self, fuel }
+    }
+
+    fn heuristic(&self, map: &GridMap) -> HeuristicScale {
+        let m = &self.model;
+        HeuristicScale {
+            per_m: m.w_fuel * m.fuel_per_m,
+            res: map.resolution,
+            up: m.w_fuel * m.fuel_per_m_climb * map.resolution,
+            down: m.w_fuel * m.fuel_per_m_descent * map.resolution,
+        }
+    }
+}
+
+/// The octile distance in cells, times `res * per_m`, plus the climb/descent fuel of the
+/// net height difference (a lower bound of every path's fuel: admissible and consistent).
+#[derive(Debug, Clone, Copy)]
+struct HeuristicScale {
+    per_m: f64,
+    res: f64,
+    up: f64,
+    down: f64,
+}
+
+impl HeuristicScale {
+    fn length(map: &GridMap) -> Self {
+        HeuristicScale { per_m: 1.0, res: map.resolution, up: 0.0, down: 0.0 }
+    }
+}
+
+trait EdgeCost {
+    fn cost(&self, map: &GridMap, from: u32, to: u32, mv: usize) -> f64;
+}
+
+struct LengthCost;
+
+impl EdgeCost for LengthCost {
+    #[inline(always)]
+    fn cost(&self, map: &GridMap, _from: u32, _to: u32, mv: usize) -> f64 {
+        map.move_len[mv]
+    }
+}
+
+struct MissionEdge<'b> {
+    cost: &'b MissionCost<'b>,
+    fuel: Vec<f64>,
+}
+
+impl EdgeCost for MissionEdge<'_> {
+    #[inline]
+    fn cost(&self, map: &GridMap, from: u32, to: u32, mv: usize) -> f64 {
+        let mut c = self.fuel[mv];
+        let mc = self.cost;
+        if mc.model.w_threat > 0.0 {
+            let g = mc.grid;
+            let (a, b) = (g.index(map.coord(from)), g.index(map.coord(to)));
+            if mc.near_threat[a] || mc.near_threat[b] {
+                let (pa, pb): (P3, P3) = (g.point(map.coord(from)), g.point(map.coord(to)));
+                c += mc.model.w_threat * CostModel::segment_exposure(mc.world, pa, pb, 0.5 * mc.world.resolution);
+            }
+        }
+        c
+    }
+}
+
+struct GridGraph<'m, E> {
+    map: &'m GridMap,
+    need: &'m [u32],
+    goal: u32,
+    goal_c: [i32; 3],
+    edge: E,
+    h: HeuristicScale,
+}
+
+impl<E: EdgeCost> Graph for GridGraph<'_, E> {
+    fn num_nodes(&self) -> usize {
+        self.map.free.len()
+    }
+
+    #[inline]
+    fn heuristic(&self, node: u32) -> f64 {
+        let c = self.map.icoord(node);
+        let mut d = [(c[0] - self.goal_c[0]).abs(), (c[1] - self.goal_c[1]).abs(), (c[2] - self.goal_c[2]).abs()];
+        if d[0] < d[1] {
+            d.swap(0, 1);
+        }
+        if d[1] < d[2] {
+            d.swap(1, 2);
+        }
+        if d[0] < d[1] {
+            d.swap(0, 1);
+        }
+        let (a, b, cc) = (d[0] as f64, d[1] as f64, d[2] as f64);
+        let oct = (a - b) + SQRT2 * (b - cc) + SQRT3 * cc;
+        let dz = (self.goal_c[2] - c[2]) as f64;
+        self.h.per_m * self.h.res * oct + self.h.up * dz.max(0.0) + self.h.down * (-dz).max(0.0)
+    }
+
+    #[inline]
+    fn is_goal(&self, node: u32) -> bool {
+        node == self.goal
+    }
+
+    #[inline]
+    fn successors<F: FnMut(u32, f64)>(&self, node: u32, mut visit: F) {
+        let free = self.map.free_bits(node);
+        for (mv, &need) in self.need.iter().enumerate() {
+            if free & need == need {
+                let to = (node as isize + self.map.move_off[mv]) as u32;
+                visit(to, self.edge.cost(self.map, node, to, mv));
+            }
+        }
+    }
+}
+
+/// Grid A* between two nodes of `grid` (coordinates `[x, y, z]`, `z = 0` in 2D), with
+/// pure-length edge costs (1, sqrt2, sqrt3 times the resolution), the octile heuristic
+/// and the options' corner rule, weight and budgets. `search` holds the buffers; reuse it.
+/// For many queries on one grid, build a [`GridMap`] once and call [`GridMap::astar`].
+///
+/// Errors name the field: `start` / `goal` outside the grid or on a blocked cell,
+/// `heuristic_weight` below 1 or not finite, `deadline_s` not > 0. "No path" and budget
+/// hits are statuses, not errors.
+///
+/// ```
+/// use skyroute_core::astar::{grid_astar, GridSearch, GridSearchOptions, SearchStatus};
+/// use skyroute_core::grid::Grid;
+/// // A 5x5 map with a wall at x = 2 from y = 0 to y = 3; the gap is at y = 4.
+/// let mut g = Grid::new(2, [5, 5, 1], [0.0; 3], 1.0);
+/// for y in 0..4 {
+///     let i = g.index([2, y, 0]);
+///     g.blocked[i] = true;
+/// }
+/// let mut search = GridSearch::new();
+/// let p = grid_astar(&g, [0, 0, 0], [4, 0, 0], &GridSearchOptions::default(), &mut search).unwrap();
+/// assert_eq!(p.status, SearchStatus::Found);
+/// assert_eq!(p.nodes.first(), Some(&[0, 0, 0]));
+/// assert_eq!(p.nodes.last(), Some(&[4, 0, 0]));
+/// assert!((p.cost - (8.0 + 2.0 * 2f64.sqrt())).abs() < 1e-12);
+/// // Corner cutting lets the path slip diagonally past the wall's end.
+/// let cut = GridSearchOptions { corner_cutting: true, ..Default::default() };
+/// let q = grid_astar(&g, [0, 0, 0], [4, 0, 0], &cut, &mut search).unwrap();
+/// assert!((q.cost - (4.0 + 4.0 * 2f64.sqrt())).abs() < 1e-12);
+/// // A bad endpoint is an error naming the field.
+/// let e = grid_astar(&g, [2, 0, 0], [4, 0, 0], &GridSearchOptions::default(), &mut search).unwrap_err();
+/// assert_eq!(e.field(), "start");
+/// ```
+pub fn grid_astar(
+    grid: &Grid,
+    start: [usize; 3],
+    goal: [usize; 3],
+    opts: &GridSearchOptions,
+    search: &mut GridSearch,
+) -> Result<GridPath> {
+    opts.validate()?;
+    GridMap::new(grid)?.astar(start, goal, opts, search)
+}

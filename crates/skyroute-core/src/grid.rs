@@ -71,6 +71,32 @@ impl Grid {
         self.node_of(p).is_none_or(|c| self.blocked[self.index(c)])
     }
 
+    /// The inclusive node-coordinate box of the nodes within `r` (per axis) of `c`, or
+    /// `None` when it misses the grid. Infinite or NaN extents cover the whole axis.
+    pub fn node_box(&self, c: P3, r: f64) -> Option<([usize; 3], [usize; 3])> {
+        self.node_range([c[0] - r, c[1] - r, c[2] - r], [c[0] + r, c[1] + r, c[2] + r])
+    }
+
+    /// The inclusive node-coordinate box of the nodes inside the box `[lo, hi]`, or `None`
+    /// when it misses the grid. Infinite extents cover the whole axis.
+    pub fn node_range(&self, lo: P3, hi: P3) -> Option<([usize; 3], [usize; 3])> {
+        let mut a = [0usize; 3];
+        let mut b = [0usize; 3];
+        for k in 0..self.dim {
+            let n = self.size[k] as f64;
+            let l = ((lo[k] - self.origin[k]) / self.resolution).ceil();
+            let h = ((hi[k] - self.origin[k]) / self.resolution).floor();
+            let l = if l.is_nan() { 0.0 } else { l.max(0.0) };
+            let h = if h.is_nan() { n - 1.0 } else { h.min(n - 1.0) };
+            if l > h {
+                return None;
+            }
+            a[k] = l as usize;
+            b[k] = h as usize;
+        }
+        Some((a, b))
+    }
+
     /// Distance from `p` to the surface of the nearest blocked cell (negative inside one).
     pub fn surface_distance(&self, p: P3) -> f64 {
         // Exact for the cell model: distance to the nearest blocked cell's box.
