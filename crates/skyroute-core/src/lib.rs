@@ -20,6 +20,7 @@
 //! ```
 
 pub mod astar;
+pub mod constraints;
 pub mod cost;
 pub mod error;
 pub mod geom;

@@ -115,6 +115,13 @@ pub struct Plan {
     pub constraints: Vec<ConstraintCheck>,
     pub stats: Stats,
     pub events: Vec<Event>,
+    /// The mission's waypoints: the path with collinear runs merged and legs shorter
+    /// than `min_segment` merged (empty until post-processing has run).
+    #[serde(serialize_with = "ser_path")]
+    pub waypoints: PathOut,
+    /// Speed and arrival time at each waypoint, flight time and energy.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub timing: Option<crate::timing::Timing>,
 }
 
 /// The path with its dimension, so that it serialises as `[x, y]` or `[x, y, z]`.
@@ -153,6 +160,8 @@ impl Plan {
             constraints: vec![],
             stats: Stats::default(),
             events: vec![],
+            waypoints: PathOut { dim, points: vec![] },
+            timing: None,
         }
     }
 

@@ -522,6 +522,11 @@ impl Scenario {
         Ok(scn)
     }
 
+    /// Height of the terrain under `p` (0 without a terrain map).
+    pub fn terrain_height(&self, _p: P3) -> f64 {
+        0.0
+    }
+
     /// Replaces the generated obstacles with those of another seed (a seeded study).
     pub fn reseed(&mut self, seed: u64) -> Result<()> {
         let Some(mut spec) = self.random.clone() else {

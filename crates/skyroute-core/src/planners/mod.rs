@@ -9,10 +9,14 @@ use crate::plan::Plan;
 use crate::scenario::{PlannerConfig, Scenario};
 use std::time::{Duration, Instant};
 
+pub mod apf;
+pub mod apf3d_planes;
+pub mod apf_classic;
+pub mod apf_improved;
 pub mod astar;
 
 /// The planner names a scenario, `skyroute.plan(..., planner=...)` and the CLI accept.
-pub const PLANNERS: &[&str] = &["astar"];
+pub const PLANNERS: &[&str] = &["astar", "apf_classic", "apf_improved", "apf3d_planes"];
 
 /// Plans `scn` with the planner and budgets of `cfg`.
 pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
@@ -21,6 +25,9 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
     let t0 = Instant::now();
     let mut plan = match cfg.name.as_str() {
         "astar" => astar::plan(scn, cfg)?,
+        "apf_classic" => apf_classic::plan(scn, cfg)?,
+        "apf_improved" => apf_improved::plan(scn, cfg)?,
+        "apf3d_planes" => apf3d_planes::plan(scn, cfg)?,
         other => return Err(Error::UnknownPlanner { name: other.into(), known: PLANNERS.join(", ") }),
     };
     plan.stats.time_s = t0.elapsed().as_secs_f64();

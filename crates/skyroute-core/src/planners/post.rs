@@ -1,0 +1,148 @@
+//! Mission post-processing shared by every planner (mission.md):
+//!
+//! - the entry direction (constraint 8): with `entry_heading_deg` set, the planner flies
+//!   to the approach point `goal - entry_length * heading`, and a straight approach leg
+//!   (source `approach`) arrives at the goal along the heading; an approach point that is
+//!   out of bounds or blocked, or an approach leg that is blocked, is status `infeasible`
+//!   with the reason in the events;
+//! - `shortcut = true`: the line-of-sight shortcut pass (`smooth::shortcut`);
+//! - `smooth = true`: the verified B-spline (`smooth::bspline`), kept only when it is
+//!   collision-free and passes `max_turn_deg` where that is set; otherwise an event says
+//!   it was rejected and the polyline stays;
+//! - waypoints that honour `min_segment`, the time parameterisation, the route cost and
+//!   the constraint checks; a failed `max_length`, `max_fuel` or `max_exposure` turns an
+//!   `exact` plan into `constraint_violated` (the path is still returned).
+//!
+//! These options are read from the planner parameters (`shortcut`, `smooth`,
+//! `smooth_corner_m`) and removed before the planner reads its own.
+
+use crate::constraints::{self, heading_vector, DEFAULT_ENTRY_LENGTH_M};
+use crate::error::Result;
+use crate::geom::P3;
+use crate::params::{ParamReader, Params};
+use crate::plan::{Event, Plan, Source, Status};
+use crate::scenario::{validate_point, PlannerConfig, Scenario};
+use crate::smooth;
+use crate::timing;
+
+/// Post-processing options, common to every planner.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PostOptions {
+    /// Line-of-sight shortcut pass (default false: the planner's own path is kept).
+    pub shortcut: bool,
+    /// Curvature-continuous smoothing (default false).
+    pub smooth: bool,
+    /// Start distance of the spline's corner control points from each corner, metres
+    /// (default 2: a gentle curve at a quadrotor's scale; halved until verified).
+    pub smooth_corner_m: f64,
+}
+
+const NAMES: &[&str] = &["shortcut", "smooth", "smooth_corner_m"];
+
+/// Splits the post-processing options off the planner parameters.
+pub fn split_options(cfg: &PlannerConfig) -> Result<(PlannerConfig, PostOptions)> {
+    let mine: Params =
+        cfg.params.iter().filter(|(k, _)| NAMES.contains(&k.as_str())).map(|(k, v)| (k.clone(), v.clone())).collect();
+    let mut r = ParamReader::new(&mine);
+    let opts = PostOptions {
+        shortcut: r.boolean("shortcut", false)?,
+        smooth: r.boolean("smooth", false)?,
+        smooth_corner_m: r.positive("smooth_corner_m", 2.0)?,
+    };
+    r.finish()?;
+    let mut rest = cfg.clone();
+    rest.params.retain(|k, _| !NAMES.contains(&k.as_str()));
+    Ok((rest, opts))
+}
+
+/// Plans with `planner`, honouring the entry direction when the scenario sets one.
+pub fn with_entry_leg(
+    scn: &Scenario,
+    _opts: &PostOptions,
+    planner: impl Fn(&Scenario) -> Result<Plan>,
+) -> Result<Plan> {
+    let Some(h) = scn.constraints.entry_heading_deg else {
+        return planner(scn);
+    };
+    let len = scn.constraints.entry_length.unwrap_or(DEFAULT_ENTRY_LENGTH_M);
+    let v = heading_vector(h);
+    let goal = scn.goal;
+    let approach: P3 = [goal[0] - len * v[0], goal[1] - len * v[1], goal[2]];
+    let infeasible = |reason: String| {
+        let mut p = Plan::new("", scn.world.dim, Status::Infeasible);
+        let mut e = Event::new(0, "infeasible");
+        e.detail = Some(reason);
+        e.position = Some(approach);
+        p.events.push(e);
+        p
+    };
+    if let Err(e) = validate_point(&scn.world, &scn.uav, "entry approach point", approach) {
+        return Ok(infeasible(format!("the entry cone cannot be met: {e}")));
+    }
+    if !smooth::segment_free(&scn.world, approach, goal, scn.uav.inflation()) {
+        return Ok(infeasible(format!(
+            "the entry cone cannot be met: the {len} m approach leg on heading {h} deg is blocked"
+        )));
+    }
+    let mut sub = scn.clone();
+    sub.goal = approach;
+    let mut plan = planner(&sub)?;
+    if plan.status == Status::Exact {
+        plan.path.points.push(goal);
+        plan.source.push(Source::Approach);
+    }
+    Ok(plan)
+}
+
+/// Post-processes a planner's raw plan for the mission (see the module docs).
+pub fn finish(scn: &Scenario, mut plan: Plan, opts: &PostOptions) -> Plan {
+    let infl = scn.uav.inflation();
+    let world = &scn.world;
+    if plan.path.points.len() >= 2 && matches!(plan.status, Status::Exact | Status::Approximate) {
+        if opts.shortcut {
+            let keep = smooth::shortcut_indices(world, &plan.path.points, infl);
+            plan.path.points = keep.iter().map(|&i| plan.path.points[i]).collect();
+            plan.source = keep.iter().map(|&i| plan.source.get(i).copied().unwrap_or(Source::Astar)).collect();
+        }
+        if opts.smooth {
+            let wp = smooth::extract_waypoints(world, &plan.path.points, 0.0, infl);
+            match smooth::bspline(world, &wp, infl, opts.smooth_corner_m) {
+                Some(curve) if turn_ok(scn, &curve) => {
+                    plan.source = vec![Source::Smooth; curve.len()];
+                    plan.path.points = curve;
+                }
+                other => {
+                    let mut e = Event::new(plan.stats.steps, "smoothing_rejected");
+                    e.detail = Some(
+                        if other.is_some() { "the spline breaks max_turn_deg" } else { "no collision-free spline" }
+                            .into(),
+                    );
+                    plan.events.push(e);
+                }
+            }
+        }
+    }
+    let path = &plan.path.points;
+    let min_seg = scn.constraints.min_segment.unwrap_or(0.0);
+    let wp = if path.len() >= 2 { smooth::extract_waypoints(world, path, min_seg, infl) } else { path.clone() };
+    let tm = (wp.len() >= 2).then(|| timing::parameterise(&wp, &scn.uav));
+    plan.length = crate::geom::polyline_length(path);
+    plan.cost = scn.cost.path_cost(world, path);
+    plan.constraints = constraints::evaluate(scn, path, &wp, &plan.cost, tm.as_ref());
+    if plan.status == Status::Exact
+        && plan.constraints.iter().any(|c| !c.ok && constraints::HARD.contains(&c.name.as_str()))
+    {
+        plan.status = Status::ConstraintViolated;
+    }
+    plan.waypoints.points = wp;
+    plan.timing = tm;
+    plan
+}
+
+/// True when the (dense) curve turns no more than `max_turn_deg` at any vertex.
+fn turn_ok(scn: &Scenario, curve: &[P3]) -> bool {
+    match scn.constraints.max_turn_deg {
+        None => true,
+        Some(t) => curve.windows(3).all(|w| smooth::turn_angle(w[0], w[1], w[2]).to_degrees() <= t + 1e-9),
+    }
+}
