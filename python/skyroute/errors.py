@@ -52,9 +52,7 @@ class SkyrouteError(Exception):
     field: str | None
     value: str | None
 
-    def __init__(
-        self, message: str, *, field: str | None = None, value: str | None = None
-    ) -> None:
+    def __init__(self, message: str, *, field: str | None = None, value: str | None = None) -> None:
         super().__init__(message)
         self.field = field
         self.value = value
@@ -125,7 +123,5 @@ class UnknownPlannerError(PlanningError):
 class FileError(SkyrouteError, OSError):
     """A file that cannot be read (missing, unreadable)."""
 
-    def __init__(
-        self, message: str, *, field: str | None = None, value: str | None = None
-    ) -> None:
+    def __init__(self, message: str, *, field: str | None = None, value: str | None = None) -> None:
         SkyrouteError.__init__(self, message, field=field, value=value)

@@ -1,0 +1,76 @@
+"""The planning entry point, :func:`plan`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from skyroute import _core
+from skyroute.plan import Plan
+from skyroute.scenario import Scenario, load_scenario
+
+__all__ = ["PLANNERS", "plan", "scenario_path"]
+
+#: The planner names :func:`plan`, scenario files and the CLI accept.
+PLANNERS: tuple[str, ...] = tuple(_core.PLANNERS)
+
+_SCENARIOS = Path(__file__).resolve().parent / "scenarios"
+
+
+def scenario_path(name: str) -> Path:
+    """The path of a scenario shipped with skyroute (``"paper-2d"``, ``"paper-3d"``, ...).
+
+    >>> import skyroute
+    >>> skyroute.scenario_path("paper-3d").name
+    'paper-3d.toml'
+    """
+    p = _SCENARIOS / (name if name.endswith((".toml", ".json")) else f"{name}.toml")
+    if not p.is_file():
+        shipped = sorted(q.stem for q in _SCENARIOS.glob("*.toml"))
+        raise FileNotFoundError(f"no shipped scenario {name!r} (shipped: {', '.join(shipped)})")
+    return p
+
+
+def plan(
+    scenario: Scenario | str | Path,
+    planner: str | None = None,
+    *,
+    max_steps: int | None = None,
+    max_expansions: int | None = None,
+    deadline_s: float | None = None,
+    **params: Any,
+) -> Plan:
+    """Plans a scenario and returns the :class:`Plan`.
+
+    ``scenario`` is a loaded :class:`Scenario` or a scenario file path. ``planner``
+    defaults to the scenario's ``[planner] name``. The keyword arguments other than the
+    budgets are the planner's own parameters: they override the scenario's
+    ``[planner.params]`` (which apply only when the planner is the scenario's own). The
+    budgets override the scenario's ``max_steps``, ``max_expansions`` and ``deadline_s``.
+    The GIL is released while the core plans.
+
+    Bad input raises a :class:`skyroute.SkyrouteError`; "no path" or "budget hit" is a
+    status (``"infeasible"``, ``"timeout"``), not an exception.
+
+    >>> import skyroute
+    >>> scn = skyroute.loads_scenario('''
+    ... [world]
+    ... bounds = [[0, 20], [0, 20]]
+    ... [mission]
+    ... start = [1, 1]
+    ... goal = [18, 18]
+    ... ''')
+    >>> p = skyroute.plan(scn, "astar")
+    >>> p.planner, p.path.shape[1]
+    ('astar', 2)
+    """
+    scn = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    result = _core.plan(
+        scn,
+        planner,
+        params,
+        max_steps=max_steps,
+        max_expansions=max_expansions,
+        deadline_s=deadline_s,
+    )
+    return Plan(result, scenario=scn.to_dict())

@@ -1,0 +1,130 @@
+"""Occupancy grids and the MovingAI benchmark files, and grid A* on a bare grid.
+
+An occupancy grid is a boolean numpy array indexed ``[x, y]`` or ``[x, y, z]``; True is
+blocked. Cell ``(x, y)`` of a MovingAI map is element ``[x, y]``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from skyroute import _core
+from skyroute.plan import Plan
+
+__all__ = ["Grid", "MovingAIProblem", "astar", "load_movingai", "load_movingai_scenarios"]
+
+
+@dataclass(frozen=True)
+class Grid:
+    """A 2D or 3D occupancy grid (``occupancy[x, y(, z)]``, True = blocked)."""
+
+    occupancy: npt.NDArray[np.bool_]
+    source: str | None = None
+
+    @property
+    def dim(self) -> int:
+        """2 or 3."""
+        return int(self.occupancy.ndim)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Cells per axis, ``(nx, ny)`` or ``(nx, ny, nz)``."""
+        return tuple(int(n) for n in self.occupancy.shape)
+
+    def blocked(self, cell: Sequence[int]) -> bool:
+        """True when ``cell`` is blocked."""
+        return bool(self.occupancy[tuple(cell)])
+
+    def __repr__(self) -> str:
+        frac = float(self.occupancy.mean()) if self.occupancy.size else 0.0
+        return f"Grid(shape={self.shape}, blocked={frac:.1%}, source={self.source!r})"
+
+
+@dataclass(frozen=True)
+class MovingAIProblem:
+    """One benchmark problem: start and goal cells and the optimal path length."""
+
+    start: tuple[int, ...]
+    goal: tuple[int, ...]
+    optimal: float
+    bucket: int = 0
+
+
+def load_movingai(path: str | Path) -> Grid:
+    """Loads a MovingAI ``.map`` (2D) or ``.3dmap`` (3D) file.
+
+    >>> import pathlib, tempfile, skyroute
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "tiny.map"
+    >>> _ = p.write_text("type octile\nheight 2\nwidth 3\nmap\n.@.\n...\n")
+    >>> g = skyroute.load_movingai(p)
+    >>> g.shape, bool(g.occupancy[1, 0]), bool(g.occupancy[1, 1])
+    ((3, 2), True, False)
+    """
+    p = Path(path)
+    return Grid(_core.load_movingai(p), source=str(p))
+
+
+def load_movingai_scenarios(path: str | Path) -> list[MovingAIProblem]:
+    """Loads a MovingAI ``.scen`` (2D) or ``.3dscen`` (3D) file.
+
+    >>> import pathlib, tempfile, skyroute
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "tiny.map.scen"
+    >>> _ = p.write_text("version 1\n0\ttiny.map\t3\t2\t0\t0\t2\t1\t2.41421356\n")
+    >>> problems = skyroute.load_movingai_scenarios(p)
+    >>> problems[0].start, problems[0].goal, round(problems[0].optimal, 3)
+    ((0, 0), (2, 1), 2.414)
+    """
+    return [
+        MovingAIProblem(
+            start=tuple(d["start"]),
+            goal=tuple(d["goal"]),
+            optimal=float(d["optimal"]),
+            bucket=int(d["bucket"]),
+        )
+        for d in _core.load_movingai_scenarios(Path(path))
+    ]
+
+
+def astar(
+    occupancy: npt.ArrayLike | Grid,
+    start: Sequence[int],
+    goal: Sequence[int],
+    *,
+    corner_cutting: bool = False,
+    heuristic_weight: float = 1.0,
+    max_expansions: int | None = None,
+    deadline_s: float | None = None,
+) -> Plan:
+    """Grid A* between two cells of an occupancy grid (8-/26-connected, octile metric).
+
+    ``occupancy`` is a :class:`Grid` or a 2D/3D numpy array of bool or uint8 indexed
+    ``[x, y(, z)]`` (non-zero = blocked); ``start`` and ``goal`` are cell indices. The
+    path is in cell coordinates. Without ``corner_cutting`` a diagonal move may not pass
+    a blocked cell. A budget that runs out gives status ``"timeout"``; no path,
+    ``"infeasible"``.
+
+    >>> import numpy as np, skyroute
+    >>> occ = np.zeros((10, 10), dtype=bool); occ[5, :8] = True
+    >>> plan = skyroute.astar(occ, (0, 0), (9, 0))
+    >>> plan.status, plan.path[0].tolist(), plan.path[-1].tolist()
+    ('exact', [0.0, 0.0], [9.0, 0.0])
+    """
+    occ = occupancy.occupancy if isinstance(occupancy, Grid) else occupancy
+    if not hasattr(_core, "astar"):
+        raise NotImplementedError("grid A* is not in this build of skyroute._core yet")
+    result: dict[str, Any] = _core.astar(
+        occ,
+        list(start),
+        list(goal),
+        corner_cutting=corner_cutting,
+        heuristic_weight=heuristic_weight,
+        max_expansions=max_expansions,
+        deadline_s=deadline_s,
+    )
+    return Plan(result)

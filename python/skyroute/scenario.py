@@ -1,0 +1,120 @@
+"""Loading scenarios: files and strings, TOML or JSON, with geodetic keys resolved.
+
+A scenario file may give shapes in geodetic coordinates (``center_geo``,
+``vertices_geo``); those are converted to the local ENU frame by
+:func:`skyroute.geo.resolve_geo` before the core reads the scenario. Everything else is
+parsed and validated by the native core, which reports bad input as a
+:class:`skyroute.ScenarioError` naming the field and the value.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, Literal
+
+from skyroute._core import Scenario
+
+__all__ = ["Scenario", "load_scenario", "loads_scenario"]
+
+_GEO_SUFFIX = "_geo"
+
+
+def _has_geo_keys(node: Any) -> bool:
+    if isinstance(node, dict):
+        return any(
+            (isinstance(k, str) and k.endswith(_GEO_SUFFIX)) or _has_geo_keys(v)
+            for k, v in node.items()
+        )
+    if isinstance(node, list):
+        return any(_has_geo_keys(v) for v in node)
+    return False
+
+
+def _geo_resolver() -> Callable[[dict[str, Any]], dict[str, Any]] | None:
+    try:
+        from skyroute.geo import resolve_geo  # provided by the geo module when installed
+    except ImportError:
+        return None
+    return resolve_geo
+
+
+def _resolved_json(text: str, fmt: str) -> str | None:
+    """The scenario as JSON with its geodetic keys converted, or None when it has none.
+
+    A document that does not parse here is left to the core, which reports the syntax
+    error with its line number.
+    """
+    if _GEO_SUFFIX not in text:
+        return None
+    try:
+        if fmt == "toml":
+            import tomllib  # Python >= 3.11; geodetic scenarios need it
+
+            raw = tomllib.loads(text)
+        else:
+            raw = json.loads(text)
+    except ImportError:
+        return None  # Python 3.10: the core then names the geodetic key as unknown
+    except ValueError:  # TOMLDecodeError and JSONDecodeError are ValueErrors
+        return None
+    if not isinstance(raw, dict) or not _has_geo_keys(raw):
+        return None
+    resolve = _geo_resolver()
+    if resolve is None:
+        return None  # the core then names the geodetic key as unknown
+    return json.dumps(resolve(raw))
+
+
+def _from_text(text: str, fmt: str, base_dir: Path | None) -> Scenario:
+    if fmt not in ("toml", "json"):
+        raise ValueError(f"format must be 'toml' or 'json', not {fmt!r}")
+    resolved = _resolved_json(text, fmt)
+    if resolved is not None:
+        return Scenario.from_json(resolved, base_dir)
+    if fmt == "json":
+        return Scenario.from_json(text, base_dir)
+    return Scenario.from_toml(text, base_dir)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Reads a scenario file (``.toml``, or ``.json``) and validates it.
+
+    Relative map paths inside the file are resolved against the file's folder.
+
+    >>> import skyroute
+    >>> scn = skyroute.load_scenario(skyroute.scenario_path("paper-2d"))
+    >>> scn.name, scn.dim, scn.start
+    ('paper-2d', 2, [1.0, 0.0])
+    """
+    p = Path(path)
+    fmt = "json" if p.suffix.lower() == ".json" else "toml"
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return Scenario.load(p)  # the core raises FileError / ScenarioSyntaxError
+    if _resolved_json(text, fmt) is None:
+        return Scenario.load(p)
+    return _from_text(text, fmt, p.parent)
+
+
+def loads_scenario(
+    text: str,
+    format: Literal["toml", "json"] = "toml",
+    base_dir: str | Path | None = None,
+) -> Scenario:
+    """Parses a scenario from a TOML (default) or JSON string.
+
+    >>> import skyroute
+    >>> scn = skyroute.loads_scenario('''
+    ... [world]
+    ... bounds = [[0, 20], [0, 20]]
+    ... [mission]
+    ... start = [1, 1]
+    ... goal = [18, 18]
+    ... ''')
+    >>> scn.bounds
+    [(0.0, 20.0), (0.0, 20.0)]
+    """
+    return _from_text(text, format, Path(base_dir) if base_dir is not None else None)
