@@ -2,11 +2,44 @@
 //! bound lands exactly on a node); index = `x + nx * (y + ny * z)`; 2D grids have `nz = 1`.
 //! A MovingAI map is a grid with origin 0 and resolution 1: node `(x, y)` is cell `(x, y)`,
 //! and a blocked cell is the unit square (cube) centred on its node.
+//!
+//! Also here: rasterising a [`World`] into a grid ([`Grid::rasterise`]), the exact
+//! Euclidean distance transform ([`DistanceField`], Felzenszwalb and Huttenlocher 2012)
+//! and the per-node threat density ([`Grid::threat_density`]).
+//!
+//! **The cell-box model.** A blocked cell is the closed box of edge `resolution` centred
+//! on its node, and the obstacle of a grid is the union of those boxes. Every distance in
+//! this module is the Euclidean distance to that union: a free node next to a blocked one
+//! is `resolution / 2` from it, a diagonal neighbour `resolution * sqrt(2) / 2`; inside,
+//! the (negative) distance is minus the distance to the nearest free cell's box, so a
+//! blocked node next to a free one is at `-resolution / 2`. Cells outside the grid are
+//! neither (they are no obstacle and no free space).
+//!
+//! ```
+//! use skyroute_core::grid::Grid;
+//! let mut g = Grid::new(2, [9, 9, 1], [0.0; 3], 1.0);
+//! let i = g.index([4, 4, 0]);
+//! g.blocked[i] = true;
+//! let f = g.distance_field();
+//! assert_eq!(f.at([6, 4, 0]), 1.5);               // two cells east: 2 - 1/2
+//! assert_eq!(f.at([4, 4, 0]), -0.5);              // the blocked node itself
+//! let (d, grad) = f.sample([7.0, 4.0, 0.0]);      // trilinear between nodes
+//! assert!((d - 2.5).abs() < 1e-12 && (grad[0] - 1.0).abs() < 1e-12);
+//! assert_eq!(g.surface_distance([6.0, 4.0, 0.0]), 1.5);
+//! ```
 
+use crate::error::{check_finite, check_positive, Error, Result};
 use crate::geom::P3;
+use crate::world::World;
+use std::sync::{Arc, OnceLock};
 
 /// A 2D or 3D occupancy grid.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// The grid caches its [`DistanceField`] on first use ([`Grid::distance_field`],
+/// [`Grid::surface_distance`]). `blocked` is public: after changing it on a grid whose
+/// field was already used, call [`Grid::clear_cache`]. A clone starts without the cache
+/// (clones are usually made to be changed).
+#[derive(Debug)]
 pub struct Grid {
     pub dim: usize,
     /// Nodes per axis; `size[2] == 1` in 2D.
@@ -15,13 +48,45 @@ pub struct Grid {
     pub resolution: f64,
     /// `true` = blocked, flat in index order.
     pub blocked: Vec<bool>,
+    field: OnceLock<Arc<DistanceField>>,
+}
+
+impl Clone for Grid {
+    fn clone(&self) -> Self {
+        Grid {
+            dim: self.dim,
+            size: self.size,
+            origin: self.origin,
+            resolution: self.resolution,
+            blocked: self.blocked.clone(),
+            field: OnceLock::new(),
+        }
+    }
+}
+
+impl PartialEq for Grid {
+    /// Grids are equal when their geometry and cells are (the cache does not count).
+    fn eq(&self, o: &Self) -> bool {
+        self.dim == o.dim
+            && self.size == o.size
+            && self.origin == o.origin
+            && self.resolution == o.resolution
+            && self.blocked == o.blocked
+    }
 }
 
 impl Grid {
     /// An all-free grid.
     pub fn new(dim: usize, size: [usize; 3], origin: P3, resolution: f64) -> Self {
         let size = if dim == 2 { [size[0], size[1], 1] } else { size };
-        Grid { dim, size, origin, resolution, blocked: vec![false; size[0] * size[1] * size[2]] }
+        Grid {
+            dim,
+            size,
+            origin,
+            resolution,
+            blocked: vec![false; size[0] * size[1] * size[2]],
+            field: OnceLock::new(),
+        }
     }
 
     #[inline]
@@ -97,26 +162,435 @@ impl Grid {
         Some((a, b))
     }
 
-    /// Distance from `p` to the surface of the nearest blocked cell (negative inside one).
+    /// The grid's distance field, computed on first use and cached (see
+    /// [`Grid::clear_cache`]).
+    pub fn distance_field(&self) -> &DistanceField {
+        self.field.get_or_init(|| Arc::new(DistanceField::new(self)))
+    }
+
+    /// Forgets the cached distance field (call it after changing `blocked`).
+    pub fn clear_cache(&mut self) {
+        self.field = OnceLock::new();
+    }
+
+    /// Distance from `p` to the surface of the nearest blocked cell (negative inside one),
+    /// in the cell-box model: [`DistanceField::sample`] of the cached field (exact on
+    /// nodes, interpolated between them). A point outside the grid adds its distance to
+    /// the grid's node box (an upper bound). `+inf` when no cell is blocked.
     pub fn surface_distance(&self, p: P3) -> f64 {
-        // Exact for the cell model: distance to the nearest blocked cell's box.
-        let h = 0.5 * self.resolution;
-        let mut best = f64::INFINITY;
-        for (i, &b) in self.blocked.iter().enumerate() {
-            if !b {
+        self.distance_field().sample(p).0
+    }
+
+    /// Rasterises `world` on the lattice of its bounds and resolution: nodes at
+    /// `bounds.min + i * resolution` for `i = 0 ..= floor(extent / resolution)` per axis.
+    /// A node is blocked when the world's signed clearance there is below `inflation`:
+    /// analytic shapes are tested only on the nodes of their bounding box grown by the
+    /// inflation; a voxel map (`world.map`) contributes its blocked cells grown by the
+    /// inflation through its distance field (cell-box model; exact where the lattices
+    /// coincide, interpolated elsewhere), and the nodes outside the map are blocked.
+    ///
+    /// ```
+    /// use skyroute_core::grid::Grid;
+    /// use skyroute_core::shapes::Shape;
+    /// use skyroute_core::world::World;
+    /// let mut w = World::empty(2, [[0.0, 10.0], [0.0, 10.0], [0.0, 0.0]], 1.0);
+    /// w.obstacles.push(Shape::Circle { center: [5.0, 5.0, 0.0], radius: 2.0 });
+    /// let g = Grid::rasterise(&w, 1.0).unwrap();
+    /// assert_eq!(g.size, [11, 11, 1]);
+    /// assert!(g.blocked[g.index([7, 5, 0])]);   // clearance 0 < 1
+    /// assert!(!g.blocked[g.index([8, 5, 0])]);  // clearance 1, not below the inflation
+    /// ```
+    pub fn rasterise(world: &World, inflation: f64) -> Result<Grid> {
+        check_finite("inflation", inflation)?;
+        if inflation < 0.0 {
+            return Err(Error::invalid("inflation", inflation, "must be >= 0"));
+        }
+        let dim = world.dim;
+        if dim != 2 && dim != 3 {
+            return Err(Error::invalid("world.dim", dim, "must be 2 or 3"));
+        }
+        let res = check_positive("world.resolution", world.resolution)?;
+        let mut size = [1usize; 3];
+        let mut origin = [0.0; 3];
+        let mut cells = 1.0f64;
+        for k in 0..dim {
+            let [lo, hi] = world.bounds[k];
+            let ext = hi - lo;
+            if !(ext.is_finite() && ext >= 0.0 && lo.is_finite()) {
+                return Err(Error::invalid(
+                    format!("world.bounds[{k}]"),
+                    world.bounds[k],
+                    "must be a finite [min, max]",
+                ));
+            }
+            let n = (ext / res + 1e-9).floor() + 1.0;
+            cells *= n;
+            size[k] = n as usize;
+            origin[k] = lo;
+        }
+        if cells > 2.0e9 {
+            return Err(Error::invalid("world.resolution", res, format!("gives {cells:.0} grid cells (at most 2e9)")));
+        }
+        let mut g = Grid::new(dim, size, origin, res);
+        for s in &world.obstacles {
+            let (lo, hi) = s.aabb();
+            let pad = inflation + 1e-9 * res;
+            let lo = [lo[0] - pad, lo[1] - pad, lo[2] - pad];
+            let hi = [hi[0] + pad, hi[1] + pad, hi[2] + pad];
+            let Some((a, b)) = g.node_range(lo, hi) else { continue };
+            for z in a[2]..=b[2] {
+                for y in a[1]..=b[1] {
+                    let row = g.index([0, y, z]);
+                    for x in a[0]..=b[0] {
+                        if !g.blocked[row + x] && s.signed_distance(g.point([x, y, z]), dim).0 < inflation {
+                            g.blocked[row + x] = true;
+                        }
+                    }
+                }
+            }
+        }
+        if let Some(m) = &world.map {
+            let f = m.distance_field();
+            for i in 0..g.len() {
+                if g.blocked[i] {
+                    continue;
+                }
+                let p = g.point(g.coord(i));
+                let blocked = match m.node_of(p) {
+                    None => true,
+                    Some(c) => {
+                        let q = m.point(c);
+                        let on_node = (0..dim).all(|k| (p[k] - q[k]).abs() <= 1e-9 * m.resolution);
+                        let d = if on_node { f.at(c) } else { f.sample(p).0 };
+                        m.blocked[m.index(c)] || d < inflation
+                    }
+                };
+                g.blocked[i] = blocked;
+            }
+        }
+        Ok(g)
+    }
+
+    /// The summed threat density ([`World::threat_density`]) at every node, in index
+    /// order; each threat touches only the nodes of its bounding box.
+    pub fn threat_density(&self, world: &World) -> Vec<f64> {
+        let mut out = vec![0.0; self.len()];
+        for t in &world.threats {
+            let Some((a, b)) = self.node_box(t.center, t.radius) else { continue };
+            for z in a[2]..=b[2] {
+                for y in a[1]..=b[1] {
+                    for x in a[0]..=b[0] {
+                        let c = [x, y, z];
+                        out[self.index(c)] += t.density(self.point(c), self.dim);
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// The exact Euclidean distance transform.
+
+/// One 1D pass of the cell-box distance transform (Felzenszwalb and Huttenlocher's lower
+/// envelope of parabolas). Input `f[j]`: squared distance so far at cell `j` (`inf`:
+/// none). Output `d[y] = min_j f[j] + g(y - j)` with `g(0) = 0` and
+/// `g(k) = (2|k| - 1)^2` otherwise: the squared distance, in half cells, from node `y` to
+/// the box of cell `j`. For `k != 0`, `g(k)` is the smaller of the parabolas centred on
+/// the box faces `2j - 1` and `2j + 1` (doubled coordinates), and the `k = 0` term is
+/// `f[y]` itself; the faces of neighbouring cells coincide, so the envelope runs over
+/// `n + 1` parabolas centred at `2m + 1`, `m = -1 .. n-1`, of height `min(f[m], f[m+1])`.
+/// `v`, `z` and `h` are scratch buffers.
+fn box_edt_1d(f: &[f64], d: &mut [f64], v: &mut Vec<f64>, z: &mut Vec<f64>, h: &mut Vec<f64>) {
+    let n = f.len();
+    v.clear();
+    z.clear();
+    h.clear();
+    for m in -1..n as isize {
+        let a = if m >= 0 { f[m as usize] } else { f64::INFINITY };
+        let b = if m + 1 < n as isize { f[(m + 1) as usize] } else { f64::INFINITY };
+        let fq = a.min(b);
+        if !fq.is_finite() {
+            continue;
+        }
+        let q = (2 * m + 1) as f64;
+        loop {
+            match v.last() {
+                None => {
+                    v.push(q);
+                    h.push(fq);
+                    z.push(f64::NEG_INFINITY);
+                    break;
+                }
+                Some(&p) => {
+                    let fp = h[h.len() - 1];
+                    let s = ((fq + q * q) - (fp + p * p)) / (2.0 * (q - p));
+                    if s <= z[z.len() - 1] {
+                        v.pop();
+                        h.pop();
+                        z.pop();
+                        continue;
+                    }
+                    v.push(q);
+                    h.push(fq);
+                    z.push(s);
+                    break;
+                }
+            }
+        }
+    }
+    if v.is_empty() {
+        d.copy_from_slice(f);
+        return;
+    }
+    let mut k = 0;
+    for (y, out) in d.iter_mut().enumerate() {
+        let x = (2 * y) as f64;
+        while k + 1 < v.len() && z[k + 1] < x {
+            k += 1;
+        }
+        let e = (x - v[k]) * (x - v[k]) + h[k];
+        *out = e.min(f[y]);
+    }
+}
+
+/// Squared cell-box distances (in half cells) from every node to the nearest cell with
+/// `target[i] == true` (0 on those cells, `inf` when there is none), separably per axis.
+fn box_edt(size: [usize; 3], dim: usize, target: impl Fn(usize) -> bool) -> Vec<f64> {
+    let n = size[0] * size[1] * size[2];
+    let mut a: Vec<f64> = (0..n).map(|i| if target(i) { 0.0 } else { f64::INFINITY }).collect();
+    let strides = [1, size[0], size[0] * size[1]];
+    let (mut v, mut z, mut h) = (Vec::new(), Vec::new(), Vec::new());
+    for axis in 0..dim {
+        let len = size[axis];
+        let stride = strides[axis];
+        let mut line = vec![0.0; len];
+        let mut out = vec![0.0; len];
+        // Every line along `axis`: start indices are the nodes with coordinate 0 on it.
+        for start in 0..n {
+            if (start / stride) % len != 0 {
                 continue;
             }
-            let q = self.point(self.coord(i));
-            let mut o = 0.0;
-            let mut inside = f64::NEG_INFINITY;
-            for k in 0..self.dim {
-                let d = (p[k] - q[k]).abs() - h;
-                inside = inside.max(d);
-                o += d.max(0.0).powi(2);
+            for (j, l) in line.iter_mut().enumerate() {
+                *l = a[start + j * stride];
             }
-            let d = if inside < 0.0 { inside } else { o.sqrt() };
-            best = best.min(d);
+            box_edt_1d(&line, &mut out, &mut v, &mut z, &mut h);
+            for (j, o) in out.iter().enumerate() {
+                a[start + j * stride] = *o;
+            }
         }
-        best
+    }
+    a
+}
+
+/// The signed distance field of a grid in the cell-box model (see the module doc):
+/// exact at every node, by the separable exact Euclidean distance transform of
+/// Felzenszwalb and Huttenlocher ("Distance transforms of sampled functions", Theory of
+/// Computing 8, 2012), run once towards the blocked cells (free nodes) and once towards
+/// the free cells (blocked nodes, negative). `O(cells)` time.
+///
+/// [`DistanceField::sample`] interpolates it (bi/trilinear) with its gradient; the
+/// potential-field planners use it for grid worlds.
+#[derive(Clone, PartialEq)]
+pub struct DistanceField {
+    pub dim: usize,
+    pub size: [usize; 3],
+    pub origin: P3,
+    pub resolution: f64,
+    /// Signed distance (metres) per node, in index order; `+inf` everywhere when no cell
+    /// is blocked, `-inf` everywhere when none is free.
+    pub values: Vec<f64>,
+}
+
+impl std::fmt::Debug for DistanceField {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DistanceField")
+            .field("dim", &self.dim)
+            .field("size", &self.size)
+            .field("origin", &self.origin)
+            .field("resolution", &self.resolution)
+            .finish_non_exhaustive()
+    }
+}
+
+impl DistanceField {
+    /// The exact signed distance field of `grid` (prefer the cached
+    /// [`Grid::distance_field`]).
+    pub fn new(grid: &Grid) -> Self {
+        let size = grid.size;
+        let dim = grid.dim;
+        let out = box_edt(size, dim, |i| grid.blocked[i]);
+        let has_free = grid.blocked.iter().any(|b| !b);
+        let inside = if has_free { Some(box_edt(size, dim, |i| !grid.blocked[i])) } else { None };
+        let half = 0.5 * grid.resolution;
+        let values = (0..grid.len())
+            .map(|i| {
+                if grid.blocked[i] {
+                    inside.as_ref().map_or(f64::NEG_INFINITY, |v| -half * v[i].sqrt())
+                } else {
+                    half * out[i].sqrt()
+                }
+            })
+            .collect();
+        DistanceField { dim, size, origin: grid.origin, resolution: grid.resolution, values }
+    }
+
+    /// The signed distance at node `c` (exact).
+    #[inline]
+    pub fn at(&self, c: [usize; 3]) -> f64 {
+        self.values[c[0] + self.size[0] * (c[1] + self.size[1] * c[2])]
+    }
+
+    /// The gradient at node `c` by central differences (one-sided on the border, 0 along
+    /// an axis of one node or next to an infinite value).
+    pub fn node_gradient(&self, c: [usize; 3]) -> P3 {
+        let mut g = [0.0; 3];
+        for (k, gk) in g.iter_mut().enumerate().take(self.dim) {
+            let n = self.size[k];
+            if n < 2 {
+                continue;
+            }
+            let (mut lo, mut hi) = (c, c);
+            lo[k] = c[k].saturating_sub(1);
+            hi[k] = (c[k] + 1).min(n - 1);
+            let d = (self.at(hi) - self.at(lo)) / ((hi[k] - lo[k]) as f64 * self.resolution);
+            *gk = if d.is_finite() { d } else { 0.0 };
+        }
+        g
+    }
+
+    /// The distance at `p` and its gradient: bi/trilinear interpolation of the node values
+    /// and of the nodes' central-difference gradients. `p` outside the grid is clamped to
+    /// it and its distance to the grid's box added (an upper bound). In a field with no
+    /// blocked cell the answer is `(+inf, 0)`.
+    ///
+    /// ```
+    /// use skyroute_core::grid::{DistanceField, Grid};
+    /// let mut g = Grid::new(3, [8, 8, 8], [0.0; 3], 0.5);
+    /// let i = g.index([0, 0, 0]);
+    /// g.blocked[i] = true;
+    /// let f = DistanceField::new(&g);
+    /// let (d, _) = f.sample([1.0, 0.0, 0.0]);
+    /// assert!((d - 0.75).abs() < 1e-12); // node 2 on x: 1.0 - 0.25
+    /// ```
+    pub fn sample(&self, p: P3) -> (f64, P3) {
+        let mut i0 = [0usize; 3];
+        let mut t = [0.0; 3];
+        let mut outside2 = 0.0;
+        for k in 0..self.dim {
+            let n = self.size[k];
+            let u = (p[k] - self.origin[k]) / self.resolution;
+            let hi = (n - 1) as f64;
+            let uc = if u.is_nan() { 0.0 } else { u.clamp(0.0, hi) };
+            outside2 += ((u - uc) * self.resolution).powi(2);
+            let f = uc.floor().min((n.max(2) - 2) as f64).max(0.0);
+            i0[k] = f as usize;
+            t[k] = if n < 2 { 0.0 } else { uc - f };
+        }
+        let corners = 1usize << self.dim;
+        let mut d = 0.0;
+        let mut grad = [0.0; 3];
+        for corner in 0..corners {
+            let mut c = i0;
+            let mut w = 1.0;
+            for k in 0..self.dim {
+                if corner >> k & 1 == 1 {
+                    c[k] = (i0[k] + 1).min(self.size[k] - 1);
+                    w *= t[k];
+                } else {
+                    w *= 1.0 - t[k];
+                }
+            }
+            let v = self.at(c);
+            if !v.is_finite() {
+                return (v, [0.0; 3]);
+            }
+            if w == 0.0 {
+                continue;
+            }
+            d += w * v;
+            let gc = self.node_gradient(c);
+            for k in 0..self.dim {
+                grad[k] += w * gc[k];
+            }
+        }
+        (d + outside2.sqrt(), grad)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// Brute force: signed distance from node `c` to the union of blocked boxes.
+    fn brute(g: &Grid, c: [usize; 3]) -> f64 {
+        let p = g.point(c);
+        let me = g.blocked[g.index(c)];
+        let h = 0.5 * g.resolution;
+        let mut best = f64::INFINITY;
+        for i in 0..g.len() {
+            if g.blocked[i] == me {
+                continue;
+            }
+            let q = g.point(g.coord(i));
+            let o: f64 = (0..g.dim).map(|k| ((p[k] - q[k]).abs() - h).max(0.0).powi(2)).sum();
+            best = best.min(o.sqrt());
+        }
+        if me {
+            -best
+        } else {
+            best
+        }
+    }
+
+    #[test]
+    fn edt_matches_brute_force_2d_and_3d() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        for (dim, size, p) in [(2, [23, 17, 1], 0.2), (2, [9, 31, 1], 0.05), (3, [11, 9, 7], 0.15), (3, [6, 6, 6], 0.6)]
+        {
+            let mut g = Grid::new(dim, size, [1.0, -2.0, 0.5], 0.7);
+            for b in g.blocked.iter_mut() {
+                *b = rng.random_bool(p);
+            }
+            let f = DistanceField::new(&g);
+            for i in 0..g.len() {
+                let c = g.coord(i);
+                let want = brute(&g, c);
+                assert!((f.at(c) - want).abs() < 1e-9, "{dim}D {size:?} node {c:?}: {} vs {want}", f.at(c));
+            }
+        }
+    }
+
+    #[test]
+    fn empty_and_full_fields() {
+        let g = Grid::new(2, [4, 4, 1], [0.0; 3], 1.0);
+        assert_eq!(g.surface_distance([1.0, 1.0, 0.0]), f64::INFINITY);
+        let mut full = g.clone();
+        full.blocked.iter_mut().for_each(|b| *b = true);
+        assert_eq!(full.surface_distance([1.0, 1.0, 0.0]), f64::NEG_INFINITY);
+    }
+
+    #[test]
+    fn cache_is_cleared() {
+        let mut g = Grid::new(2, [5, 1, 1], [0.0; 3], 1.0);
+        g.blocked[0] = true;
+        assert_eq!(g.surface_distance([4.0, 0.0, 0.0]), 3.5);
+        g.blocked[3] = true;
+        g.clear_cache();
+        assert_eq!(g.surface_distance([4.0, 0.0, 0.0]), 0.5);
+    }
+
+    #[test]
+    fn gradient_points_away() {
+        let mut g = Grid::new(2, [21, 21, 1], [0.0; 3], 1.0);
+        let i = g.index([10, 10, 0]);
+        g.blocked[i] = true;
+        let f = g.distance_field();
+        let (_, gr) = f.sample([15.3, 12.2, 0.0]);
+        let dir = [5.3, 2.2];
+        let n = (dir[0] * dir[0] + dir[1] * dir[1] as f64).sqrt();
+        assert!(gr[0] * dir[0] / n + gr[1] * dir[1] / n > 0.95, "{gr:?}");
     }
 }
