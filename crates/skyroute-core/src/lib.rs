@@ -30,6 +30,7 @@ pub mod params;
 pub mod plan;
 pub mod planners;
 pub mod scenario;
+pub mod sensing;
 pub mod shapes;
 pub mod smooth;
 pub mod threat;

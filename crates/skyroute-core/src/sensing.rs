@@ -1,0 +1,279 @@
+//! Sensing in unknown environments (apf.md section 6, mission.md constraint 5): the UAV
+//! knows only what it has sensed within its sensor range.
+//!
+//! - Analytic worlds ([`KnownShapes`]): an obstacle becomes known when its surface is
+//!   within range and visible, i.e. the segment from the UAV to the obstacle's nearest
+//!   surface point is not blocked by another obstacle of the true world.
+//! - Grid and voxel worlds ([`KnownGrid`]): ray casting (Amanatides-Woo traversal) from
+//!   the UAV to every cell of the boundary of the range box; cells a ray passes are known
+//!   free, the first blocked cell it meets is known blocked and stops it.
+//!
+//! Collisions are never checked against what is known: planners check the true world.
+//!
+//! ```
+//! use skyroute_core::{sensing::KnownShapes, shapes::Shape, world::World};
+//! let mut w = World::empty(2, [[0.0, 50.0], [0.0, 50.0], [0.0, 0.0]], 1.0);
+//! w.obstacles.push(Shape::Circle { center: [10.0, 0.0, 0.0], radius: 2.0 }); // 8 m away
+//! w.obstacles.push(Shape::Circle { center: [40.0, 0.0, 0.0], radius: 2.0 }); // 38 m away
+//! let mut k = KnownShapes::new(w.obstacles.len());
+//! assert_eq!(k.sense(&w, [0.0, 0.0, 0.0], 15.0), vec![0]);
+//! assert!(k.is_known(0) && !k.is_known(1));
+//! ```
+
+use crate::geom::{dist, P3};
+use crate::grid::Grid;
+use crate::world::World;
+
+/// Which analytic obstacles are known.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KnownShapes {
+    known: Vec<bool>,
+    /// Indices in the order they were sensed.
+    pub order: Vec<usize>,
+}
+
+impl KnownShapes {
+    /// Nothing known among `n` obstacles.
+    pub fn new(n: usize) -> Self {
+        KnownShapes { known: vec![false; n], order: vec![] }
+    }
+
+    /// Everything known (a known environment).
+    pub fn all(n: usize) -> Self {
+        KnownShapes { known: vec![true; n], order: (0..n).collect() }
+    }
+
+    #[inline]
+    pub fn is_known(&self, i: usize) -> bool {
+        self.known.get(i).copied().unwrap_or(false)
+    }
+
+    /// Number of known obstacles.
+    pub fn count(&self) -> usize {
+        self.order.len()
+    }
+
+    /// Senses from `p` with range `range`; returns the newly known obstacle indices.
+    pub fn sense(&mut self, world: &World, p: P3, range: f64) -> Vec<usize> {
+        let dim = world.dim;
+        let d: Vec<f64> = world.obstacles.iter().map(|s| s.signed_distance(p, dim).0).collect();
+        let mut new = Vec::new();
+        for (i, s) in world.obstacles.iter().enumerate() {
+            if self.known[i] || d[i] > range {
+                continue;
+            }
+            let q = s.nearest_point(p, dim);
+            // Only an obstacle nearer than obstacle i can hide its nearest point.
+            let visible =
+                (0..world.obstacles.len()).filter(|&j| j != i && d[j] < d[i]).all(|j| !segment_hits(world, j, p, q));
+            if visible {
+                self.known[i] = true;
+                self.order.push(i);
+                new.push(i);
+            }
+        }
+        new
+    }
+}
+
+/// True when the open segment `a -> b` enters obstacle `j` (sphere tracing on its exact
+/// distance; the step floor bounds the loop at `1000 * |ab| / resolution + 2`).
+fn segment_hits(world: &World, j: usize, a: P3, b: P3) -> bool {
+    let s = &world.obstacles[j];
+    let len = dist(a, b);
+    let floor = 1e-3 * world.resolution;
+    let mut t = 0.0;
+    while t < len - floor {
+        let u = t / len;
+        let p = [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1]), a[2] + u * (b[2] - a[2])];
+        let c = s.signed_distance(p, world.dim).0;
+        if c <= 0.0 {
+            return true;
+        }
+        t += c.max(floor);
+    }
+    false
+}
+
+/// Knowledge of a grid: 0 unknown, 1 known free, 2 known blocked, per node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KnownGrid {
+    pub dim: usize,
+    pub size: [usize; 3],
+    pub origin: P3,
+    pub resolution: f64,
+    pub state: Vec<u8>,
+}
+
+pub const UNKNOWN: u8 = 0;
+pub const FREE: u8 = 1;
+pub const BLOCKED: u8 = 2;
+
+impl KnownGrid {
+    /// All unknown, with the geometry of `truth`.
+    pub fn new(truth: &Grid) -> Self {
+        KnownGrid {
+            dim: truth.dim,
+            size: truth.size,
+            origin: truth.origin,
+            resolution: truth.resolution,
+            state: vec![UNKNOWN; truth.len()],
+        }
+    }
+
+    /// The known map as an occupancy grid with unknown space assumed free.
+    pub fn optimistic(&self) -> Grid {
+        let mut g = Grid::new(self.dim, self.size, self.origin, self.resolution);
+        for (b, &s) in g.blocked.iter_mut().zip(&self.state) {
+            *b = s == BLOCKED;
+        }
+        g
+    }
+
+    /// Casts rays from `p` to every cell on the boundary of the box of half-size `range`
+    /// (clipped to the grid); returns the newly known blocked node indices.
+    pub fn sense(&mut self, truth: &Grid, p: P3, range: f64) -> Vec<usize> {
+        let r = self.resolution;
+        let h = (range / r).ceil() as i64;
+        let dim = self.dim;
+        let mut c0 = [0i64; 3];
+        for k in 0..dim {
+            c0[k] = ((p[k] - self.origin[k]) / r).round() as i64;
+        }
+        let lo: Vec<i64> = (0..3).map(|k| if k < dim { (c0[k] - h).max(0) } else { 0 }).collect();
+        let hi: Vec<i64> = (0..3).map(|k| if k < dim { (c0[k] + h).min(self.size[k] as i64 - 1) } else { 0 }).collect();
+        let mut new = Vec::new();
+        for z in lo[2]..=hi[2] {
+            for y in lo[1]..=hi[1] {
+                for x in lo[0]..=hi[0] {
+                    let c = [x, y, z];
+                    let on_boundary = (0..dim).any(|k| c[k] == lo[k] || c[k] == hi[k]);
+                    if on_boundary {
+                        let target = [
+                            self.origin[0] + x as f64 * r,
+                            self.origin[1] + y as f64 * r,
+                            self.origin[2] + z as f64 * r,
+                        ];
+                        self.cast(truth, p, target, range, &mut new);
+                    }
+                }
+            }
+        }
+        new
+    }
+
+    /// Amanatides-Woo traversal from `a` towards `b`, at most `range` metres.
+    fn cast(&mut self, truth: &Grid, a: P3, b: P3, range: f64, new: &mut Vec<usize>) {
+        let r = self.resolution;
+        let dim = self.dim;
+        // Continuous cell coordinates: node c covers [c - 0.5, c + 0.5).
+        let mut u = [0.0; 3];
+        let mut dir = [0.0; 3];
+        for k in 0..dim {
+            u[k] = (a[k] - self.origin[k]) / r + 0.5;
+            dir[k] = (b[k] - a[k]) / r;
+        }
+        let len = (0..dim).map(|k| dir[k] * dir[k]).sum::<f64>().sqrt();
+        if len < 1e-12 {
+            return;
+        }
+        for d in dir.iter_mut().take(dim) {
+            *d /= len;
+        }
+        let tmax_total = (range / r).min(len);
+        let mut cell = [0i64; 3];
+        let mut step = [0i64; 3];
+        let mut t_next = [f64::INFINITY; 3];
+        let mut t_delta = [f64::INFINITY; 3];
+        for k in 0..dim {
+            cell[k] = u[k].floor() as i64;
+            if dir[k] > 0.0 {
+                step[k] = 1;
+                t_delta[k] = 1.0 / dir[k];
+                t_next[k] = ((cell[k] + 1) as f64 - u[k]) / dir[k];
+            } else if dir[k] < 0.0 {
+                step[k] = -1;
+                t_delta[k] = -1.0 / dir[k];
+                t_next[k] = (u[k] - cell[k] as f64) / -dir[k];
+            }
+        }
+        // Each iteration moves one cell; a ray crosses at most 3 * (range / r + 1) cells.
+        let max_iter = 3 * (tmax_total as usize + 2);
+        for _ in 0..max_iter {
+            if (0..dim).any(|k| cell[k] < 0 || cell[k] >= self.size[k] as i64) {
+                return;
+            }
+            let idx = truth.index([cell[0] as usize, cell[1] as usize, cell[2] as usize]);
+            if truth.blocked[idx] {
+                if self.state[idx] != BLOCKED {
+                    self.state[idx] = BLOCKED;
+                    new.push(idx);
+                }
+                return;
+            }
+            self.state[idx] = FREE;
+            let mut k = 0;
+            for j in 1..dim {
+                if t_next[j] < t_next[k] {
+                    k = j;
+                }
+            }
+            if t_next[k] > tmax_total {
+                return;
+            }
+            cell[k] += step[k];
+            t_next[k] += t_delta[k];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shapes::Shape;
+
+    #[test]
+    fn hidden_obstacles_stay_unknown() {
+        let mut w = World::empty(2, [[0.0, 50.0], [0.0, 50.0], [0.0, 0.0]], 1.0);
+        w.obstacles.push(Shape::Circle { center: [6.0, 0.0, 0.0], radius: 3.0 });
+        w.obstacles.push(Shape::Circle { center: [13.0, 0.0, 0.0], radius: 1.0 }); // behind 0
+        w.obstacles.push(Shape::Circle { center: [0.0, 10.0, 0.0], radius: 1.0 }); // in view
+        let mut k = KnownShapes::new(3);
+        assert_eq!(k.sense(&w, [0.0, 0.0, 0.0], 20.0), vec![0, 2]);
+        // Fly around: from above, obstacle 1 comes into view.
+        assert_eq!(k.sense(&w, [13.0, 6.0, 0.0], 20.0), vec![1]);
+        assert_eq!(k.count(), 3);
+    }
+
+    #[test]
+    fn rays_stop_at_walls_and_at_range() {
+        let mut g = Grid::new(2, [30, 30, 1], [0.0; 3], 1.0);
+        for y in 0..30 {
+            let i = g.index([10, y, 0]);
+            g.blocked[i] = true;
+        }
+        let mut k = KnownGrid::new(&g);
+        let new = k.sense(&g, [5.0, 15.0, 0.0], 8.0);
+        assert!(!new.is_empty());
+        assert_eq!(k.state[g.index([10, 15, 0])], BLOCKED);
+        assert_eq!(k.state[g.index([7, 15, 0])], FREE);
+        assert_eq!(k.state[g.index([12, 15, 0])], UNKNOWN); // behind the wall
+        assert_eq!(k.state[g.index([5, 25, 0])], UNKNOWN); // out of range
+        assert!(k.optimistic().blocked[g.index([10, 15, 0])]);
+        assert!(!k.optimistic().blocked[g.index([12, 15, 0])]);
+        // Sensing again from the same place finds nothing new.
+        assert!(k.sense(&g, [5.0, 15.0, 0.0], 8.0).is_empty());
+    }
+
+    #[test]
+    fn voxel_rays_in_3d() {
+        let mut g = Grid::new(3, [20, 20, 20], [0.0; 3], 1.0);
+        let i = g.index([10, 10, 10]);
+        g.blocked[i] = true;
+        let mut k = KnownGrid::new(&g);
+        k.sense(&g, [5.0, 10.0, 10.0], 6.0);
+        assert_eq!(k.state[i], BLOCKED);
+        assert_eq!(k.state[g.index([11, 10, 10])], UNKNOWN);
+        assert_eq!(k.state[g.index([7, 10, 10])], FREE);
+    }
+}
