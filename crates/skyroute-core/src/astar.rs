@@ -362,6 +362,8 @@ pub struct GridMap {
     /// Neighbourhood bits that must be free, per move: no-corner-cutting, corner-cutting.
     need_box: Vec<u32>,
     need_target: Vec<u32>,
+    /// Axis moves only: a diagonal needs the centre bit, which is never free.
+    need_axis: Vec<u32>,
 }
 
 impl GridMap {
@@ -407,11 +409,13 @@ impl GridMap {
         let mut move_len = Vec::new();
         let mut need_box = Vec::new();
         let mut need_target = Vec::new();
+        let mut need_axis = Vec::new();
         for &d in &mv {
             move_off.push(off(d));
             let k = d.iter().filter(|&&v| v != 0).count();
             move_len.push(r * [0.0, 1.0, SQRT2, SQRT3][k]);
             need_target.push(1u32 << nbit(d));
+            need_axis.push(if k == 1 { 1u32 << nbit(d) } else { 1u32 << nbit([0, 0, 0]) });
             let mut m = 0u32;
             for &e in &mv {
                 // e is in the box spanned by d: on every axis e is 0 or d's component.
@@ -433,6 +437,7 @@ impl GridMap {
             move_len,
             need_box,
             need_target,
+            need_axis,
         })
     }
 
@@ -516,11 +521,29 @@ impl GridMap {
         cost: &GridCost<'_>,
         search: &mut GridSearch,
     ) -> Result<GridPath> {
+        self.astar_moves(start, goal, opts, true, cost, search)
+    }
+
+    /// A* from `start` to `goal` with the edge costs of `cost`; `allow_diagonal = false`
+    /// restricts the moves to the 4 (2D) or 6 (3D) axis neighbours.
+    pub fn astar_moves(
+        &self,
+        start: [usize; 3],
+        goal: [usize; 3],
+        opts: &GridSearchOptions,
+        allow_diagonal: bool,
+        cost: &GridCost<'_>,
+        search: &mut GridSearch,
+    ) -> Result<GridPath> {
         opts.validate()?;
         let s = self.endpoint("start", start)?;
         let g = self.endpoint("goal", goal)?;
         let limits = opts.limits();
-        let need = if opts.corner_cutting { &self.need_target } else { &self.need_box };
+        let need = match (allow_diagonal, opts.corner_cutting) {
+            (false, _) => &self.need_axis,
+            (true, true) => &self.need_target,
+            (true, false) => &self.need_box,
+        };
         let goal_c = self.icoord(g);
         let r = match cost {
             GridCost::Length => {

@@ -1,10 +1,162 @@
-//! Grid A* on a scenario's world (placeholder: replaced by the grid-search work).
+//! `astar`: grid A* on a scenario's world (Hart, Nilsson and Raphael, "A Formal Basis for
+//! the Heuristic Determination of Minimum Cost Paths", 1968).
+//!
+//! The world is rasterised at `world.resolution` with every obstacle inflated by the
+//! UAV's `radius + margin` ([`Grid::rasterise`]); start and goal snap to their nearest
+//! nodes; the search ([`crate::astar`]) runs 8-connected in 2D, 26-connected in 3D, with
+//! the mission's edge cost `w_fuel * fuel + w_threat * exposure` ([`MissionCost`]) and the
+//! octile heuristic scaled by the least fuel per metre (admissible). The path is the node
+//! chain with the exact start and goal added at its ends.
+//!
+//! Parameters (`[planner.params]`):
+//!
+//! | name | default | meaning |
+//! |---|---|---|
+//! | `heuristic_weight` | 1.0 | `f = g + w h`, `w >= 1`; above 1 trades optimality for speed |
+//! | `corner_cutting` | false | allow a diagonal move past a blocked corner (MovingAI: false) |
+//! | `allow_diagonal` | true | false: axis moves only (4- / 6-connected) |
+//!
+//! Budgets: `planner.max_expansions` and `planner.deadline_s` end the search with status
+//! `timeout` and the partial path to the expanded node nearest the goal. No path at this
+//! resolution is status `infeasible` (empty path).
+//!
+//! ```
+//! use skyroute_core::scenario::Scenario;
+//! let scn = Scenario::from_toml_str(r#"
+//!     [world]
+//!     bounds = [[0, 30], [0, 20]]
+//!     obstacles = [{ kind = "box", min = [10, 0], max = [12, 15] }]
+//!     [mission]
+//!     start = [2, 2]
+//!     goal = [25, 2]
+//!     [planner]
+//!     name = "astar"
+//!     params = { heuristic_weight = 1.0 }
+//! "#, None).unwrap();
+//! let plan = skyroute_core::planners::plan(&scn, &scn.planner).unwrap();
+//! assert_eq!(plan.status.as_str(), "exact");
+//! assert_eq!(plan.path.points.first(), Some(&[2.0, 2.0, 0.0]));
+//! assert!(plan.length > 38.0);   // over the wall's free end, not through it
+//! ```
 
-use crate::error::Result;
-use crate::plan::{Plan, Status};
+use crate::astar::{GridCost, GridMap, GridSearch, GridSearchOptions, MissionCost, SearchStatus};
+use crate::error::{Error, Result};
+use crate::geom::{polyline_length, P3};
+use crate::grid::Grid;
+use crate::params::ParamReader;
+use crate::plan::{Event, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
 
+/// The `astar` planner's parameters, with their defaults.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AstarParams {
+    pub heuristic_weight: f64,
+    pub corner_cutting: bool,
+    pub allow_diagonal: bool,
+}
+
+impl Default for AstarParams {
+    fn default() -> Self {
+        AstarParams { heuristic_weight: 1.0, corner_cutting: false, allow_diagonal: true }
+    }
+}
+
+impl AstarParams {
+    /// Reads the parameters of `cfg` (unknown names are errors).
+    pub fn from_config(cfg: &PlannerConfig) -> Result<Self> {
+        let d = AstarParams::default();
+        let mut r = ParamReader::new(&cfg.params);
+        let heuristic_weight = r.float("heuristic_weight", d.heuristic_weight)?;
+        if heuristic_weight < 1.0 {
+            return Err(Error::param("heuristic_weight", heuristic_weight, "must be >= 1"));
+        }
+        let corner_cutting = r.boolean("corner_cutting", d.corner_cutting)?;
+        let allow_diagonal = r.boolean("allow_diagonal", d.allow_diagonal)?;
+        r.finish()?;
+        Ok(AstarParams { heuristic_weight, corner_cutting, allow_diagonal })
+    }
+}
+
+/// Snaps a mission endpoint to its grid node; an error names the field when the node is
+/// outside the grid or blocked (inside an inflated obstacle at this resolution).
+fn snap(grid: &Grid, field: &str, p: P3, inflation: f64) -> Result<[usize; 3]> {
+    let shown = &p[..grid.dim];
+    let c = grid.node_of(p).ok_or_else(|| Error::endpoint(field, shown, "is outside the planning grid"))?;
+    if grid.blocked[grid.index(c)] {
+        return Err(Error::endpoint(
+            field,
+            shown,
+            format!(
+                "snaps to grid node {:?} at {:?}, which is within the inflation {inflation} m of an obstacle \
+                 (resolution {} m)",
+                &c[..grid.dim],
+                &grid.point(c)[..grid.dim],
+                grid.resolution
+            ),
+        ));
+    }
+    Ok(c)
+}
+
 /// Plans `scn` with grid A*.
-pub fn plan(scn: &Scenario, _cfg: &PlannerConfig) -> Result<Plan> {
-    Ok(Plan::new("astar", scn.world.dim, Status::Infeasible))
+pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
+    let params = AstarParams::from_config(cfg)?;
+    let inflation = scn.uav.inflation();
+    let grid = Grid::rasterise(&scn.world, inflation)?;
+    let s = snap(&grid, "mission.start", scn.start, inflation)?;
+    let g = snap(&grid, "mission.goal", scn.goal, inflation)?;
+    let map = GridMap::new(&grid)?;
+    let cost = MissionCost::new(&scn.world, scn.cost, &grid);
+    let opts = GridSearchOptions {
+        corner_cutting: params.corner_cutting,
+        heuristic_weight: params.heuristic_weight,
+        max_expansions: cfg.max_expansions,
+        deadline_s: cfg.deadline_s,
+    };
+    let mut search = GridSearch::new();
+    let found = map.astar_moves(s, g, &opts, params.allow_diagonal, &GridCost::Mission(&cost), &mut search)?;
+    let status = match found.status {
+        SearchStatus::Found => Status::Exact,
+        SearchStatus::NoPath => Status::Infeasible,
+        SearchStatus::Budget | SearchStatus::Deadline => Status::Timeout,
+    };
+    let mut plan = Plan::new("astar", scn.world.dim, status);
+    plan.stats.expansions = found.expansions;
+    let mut event = |kind: &str, detail: String| {
+        let mut e = Event::new(found.expansions, kind);
+        e.detail = Some(detail);
+        e
+    };
+    match found.status {
+        SearchStatus::Found => {}
+        SearchStatus::NoPath => {
+            plan.events.push(event(
+                "no_path",
+                format!("the goal is unreachable on the {:?} grid inflated by {inflation} m", &grid.size[..grid.dim]),
+            ));
+            return Ok(plan);
+        }
+        SearchStatus::Budget => plan
+            .events
+            .push(event("timeout", format!("max_expansions = {} reached", cfg.max_expansions.unwrap_or_default()))),
+        SearchStatus::Deadline => {
+            plan.events.push(event("timeout", format!("deadline_s = {} passed", cfg.deadline_s.unwrap_or_default())))
+        }
+    }
+    let mut points: Vec<P3> = Vec::with_capacity(found.nodes.len() + 2);
+    points.push(scn.start);
+    for &c in &found.nodes {
+        let p = grid.point(c);
+        if points.last() != Some(&p) {
+            points.push(p);
+        }
+    }
+    if found.status == SearchStatus::Found && points.last() != Some(&scn.goal) {
+        points.push(scn.goal);
+    }
+    plan.source = vec![Source::Astar; points.len()];
+    plan.length = polyline_length(&points);
+    plan.cost = scn.cost.path_cost(&scn.world, &points);
+    plan.path.points = points;
+    Ok(plan)
 }
