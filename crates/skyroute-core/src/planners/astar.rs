@@ -122,7 +122,7 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
     };
     let mut plan = Plan::new("astar", scn.world.dim, status);
     plan.stats.expansions = found.expansions;
-    let mut event = |kind: &str, detail: String| {
+    let event = |kind: &str, detail: String| {
         let mut e = Event::new(found.expansions, kind);
         e.detail = Some(detail);
         e
