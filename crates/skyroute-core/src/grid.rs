@@ -589,7 +589,7 @@ mod tests {
         g.blocked[i] = true;
         let f = g.distance_field();
         let (_, gr) = f.sample([15.3, 12.2, 0.0]);
-        let dir = [5.3, 2.2];
+        let dir = [5.3f64, 2.2];
         let n = (dir[0] * dir[0] + dir[1] * dir[1]).sqrt();
         assert!(gr[0] * dir[0] / n + gr[1] * dir[1] / n > 0.95, "{gr:?}");
     }
