@@ -1,0 +1,279 @@
+"""skyroute.export: QGC .plan, QGC WPL 110, GeoJSON and KML, each read back to local."""
+
+from __future__ import annotations
+
+import json
+import math
+import xml.etree.ElementTree as ET
+
+import pytest
+
+from skyroute.export import (
+    FORMATS,
+    ExportError,
+    export_plan,
+    parse_export,
+    read_qgc,
+    simplify_path,
+    waypoints,
+)
+
+ORIGIN = [47.397742, 8.545594, 488.0]
+TOL_M = 0.01  # the issue's bound: 1 cm
+
+
+def plan_3d() -> dict:
+    """A hand-written plan dict in the shape of Plan.to_dict() (plan JSON + resolved scenario),
+    with a long leg (2 km) so that Earth's curvature matters."""
+    path = [
+        [0, 0, 0],
+        [0.5, 0.5, 2.0],
+        [10, 0, 10],
+        [20, 0, 10],
+        [30, 0, 10],
+        [45.25, 12.5, 14],
+        [300, 800, 40],
+        [2000, 900.5, 60],
+        [2010, 910, 5],
+    ]
+    return {
+        "status": "exact",
+        "planner": "hybrid",
+        "dim": 3,
+        "path": path,
+        "source": ["apf", "apf", "astar", "astar", "astar", "smooth", "apf", "apf", "approach"],
+        "length": 2400.0,
+        "cost": {"threat": 0.8, "fuel": 103.1, "total": 51.95, "objective": 0.0192},
+        "constraints": [{"name": "max_length", "limit": 2500.0, "value": 2400.0, "ok": True}],
+        "stats": {"steps": 190, "expansions": 12, "escapes": 0, "replans": 0, "time_s": 0.0004},
+        "events": [{"step": 120, "kind": "local_minimum", "criterion": "C1"}],
+        "scenario": {
+            "name": "hand-3d",
+            "dim": 3,
+            "bounds": [[-50, 2100], [-50, 1000], [0, 100]],
+            "start": [0, 0, 0],
+            "goal": [2010, 910, 5],
+            "uav": {"radius": 0.5, "margin": 0.5, "v_min": 0.0, "v_max": 8.0, "a_max": 3.0},
+            "obstacles": [
+                {"kind": "hemisphere", "center": [20, 25, 0], "radius": 8},
+                {"kind": "cylinder", "center": [40, 12, 0], "radius": 4, "height": 30},
+                {"kind": "box", "min": [30, 40, 0], "max": [36, 50, 25]},
+                {"kind": "polygon", "vertices": [[5, 40], [10, 52], [15, 40]], "height": 60},
+            ],
+            "threats": [{"kind": "radar", "center": [45, 45, 0], "radius": 15, "intensity": 1.0}],
+            "geo_origin": ORIGIN,
+        },
+    }
+
+
+def plan_2d() -> dict:
+    p = plan_3d()
+    p["dim"] = 2
+    p["path"] = [[x, y] for x, y, _ in p["path"]]
+    sc = p["scenario"]
+    sc.update(dim=2, bounds=sc["bounds"][:2], start=[0, 0], goal=[2010, 910])
+    sc["obstacles"] = [
+        {"kind": "circle", "center": [20, 25], "radius": 8},
+        {"kind": "polygon", "vertices": [[5, 40], [15, 40], [10, 52]]},
+    ]
+    sc["threats"] = [{"kind": "sam", "center": [45, 45], "radius": 15, "intensity": 2.0}]
+    return p
+
+
+def max_err(a, b) -> float:
+    assert len(a) == len(b), (len(a), len(b))
+    return max(math.dist(p, q) for p, q in zip(a, b, strict=True))
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+@pytest.mark.parametrize("simplify", [True, False])
+def test_round_trip_3d_within_a_centimetre(fmt, simplify):
+    plan = plan_3d()
+    text = export_plan(plan, fmt, simplify=simplify)
+    back = parse_export(text, fmt)
+    expect = waypoints(plan, simplify=simplify)
+    if not simplify:
+        assert expect == [[float(c) for c in p] for p in plan["path"]]
+    assert max_err(back["path"], expect) < TOL_M
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_round_trip_2d_flies_at_altitude(fmt):
+    plan = plan_2d()
+    back = parse_export(export_plan(plan, fmt, altitude_m=25.0), fmt)["path"]
+    expect = waypoints(plan, altitude_m=25.0)
+    assert max_err([p[:2] for p in back], [p[:2] for p in expect]) < TOL_M
+    assert all(abs(p[2] - 25.0) < TOL_M for p in back)
+
+
+def test_simplify_keeps_only_vertices_of_the_plan():
+    path = plan_3d()["path"]
+    kept = simplify_path(path)
+    assert kept == [0, 1, 2, 4, 5, 6, 7, 8]  # [20, 0, 10] is on the segment 10 -> 30
+    assert simplify_path([[0, 0], [1, 1]]) == [0, 1]
+    assert simplify_path([[0, 0], [1, 0], [0, 0]]) == [0, 1, 2]  # a reversal is kept
+
+
+def test_qgc_plan_structure():
+    plan = plan_3d()
+    doc = json.loads(export_plan(plan, "qgc"))
+    assert doc["fileType"] == "Plan" and doc["version"] == 1 and doc["groundStation"]
+    m = doc["mission"]
+    assert m["plannedHomePosition"] == ORIGIN
+    assert m["firmwareType"] == 12 and m["vehicleType"] == 2
+    assert m["cruiseSpeed"] == 8.0 and m["hoverSpeed"] == 8.0
+    cmds = [it["command"] for it in m["items"]]
+    n = len(waypoints(plan))
+    assert cmds == [22] + [16] * n + [21]
+    assert [it["doJumpId"] for it in m["items"]] == list(range(1, n + 3))
+    for it in m["items"]:
+        assert it["type"] == "SimpleItem" and it["frame"] == 3 and len(it["params"]) == 7
+        assert it["autoContinue"] is True
+        assert it["Altitude"] == it["params"][6]
+    assert m["items"][0]["params"][6] >= 2.5
+    fence = doc["geoFence"]
+    assert fence["version"] == 2
+    # hemisphere and cylinder -> circles; box and polygon -> polygons; all exclusion
+    assert len(fence["circles"]) == 2 and len(fence["polygons"]) == 2
+    assert not any(f["inclusion"] for f in fence["circles"] + fence["polygons"])
+    assert fence["circles"][1]["circle"]["radius"] == 4
+    assert doc["rallyPoints"]["version"] == 2 and len(doc["rallyPoints"]["points"]) == 2
+
+
+def test_qgc_ardupilot_rtl_and_bounds_fence():
+    doc = json.loads(
+        export_plan(
+            plan_3d(), "qgc", firmware="ardupilot", end="rtl", bounds_fence=True, takeoff_alt_m=15
+        )
+    )
+    m = doc["mission"]
+    assert m["firmwareType"] == 3
+    assert m["items"][-1]["command"] == 20 and m["items"][0]["params"][6] == 15
+    assert [f["inclusion"] for f in doc["geoFence"]["polygons"]] == [False, False, True]
+
+
+def test_qgc_fence_round_trip():
+    plan = plan_3d()
+    back = read_qgc(export_plan(plan, "qgc"))
+    (inc, c, r), (_, c2, r2) = back["fence_circles"]
+    assert not inc and math.dist(c, [20, 25]) < TOL_M and r == 8
+    assert math.dist(c2, [40, 12]) < TOL_M and r2 == 4
+    (_, box), (_, poly) = back["fence_polygons"]
+    assert max_err(box, [[30, 40], [36, 40], [36, 50], [30, 50]]) < TOL_M
+    # written counter-clockwise: the input's clockwise ring comes back reversed
+    assert max_err(poly, [[15, 40], [10, 52], [5, 40]]) < TOL_M
+    assert max_err(back["rally"], [[0, 0, 0], [2010, 910, 5]]) < TOL_M
+
+
+def test_wpl_text_format():
+    text = export_plan(plan_3d(), "wpl")
+    lines = text.splitlines()
+    assert lines[0] == "QGC WPL 110"
+    rows = [ln.split("\t") for ln in lines[1:]]
+    assert all(len(r) == 12 for r in rows)
+    assert rows[0][:4] == ["0", "1", "0", "16"]  # home: current, absolute frame
+    assert [float(c) for c in rows[0][8:11]] == ORIGIN
+    assert [int(r[0]) for r in rows] == list(range(len(rows)))
+    assert [int(r[3]) for r in rows[1:]] == [22] + [16] * len(waypoints(plan_3d())) + [21]
+    assert all(r[2] == "3" for r in rows[1:]) and all(r[11] == "1" for r in rows)
+
+
+def test_geojson_is_rfc7946():
+    plan = plan_3d()
+    doc = json.loads(export_plan(plan, "geojson"))
+    assert doc["type"] == "FeatureCollection"
+    roles = [f["properties"]["role"] for f in doc["features"]]
+    assert roles[:3] == ["path", "start", "goal"]
+    assert roles.count("obstacle") == 4 and roles.count("threat") == 1
+    line = doc["features"][0]
+    assert line["geometry"]["type"] == "LineString"
+    lon, lat, alt = line["geometry"]["coordinates"][0]  # lon first, then lat, altitude
+    assert (
+        abs(lon - ORIGIN[1]) < 1e-9 and abs(lat - ORIGIN[0]) < 1e-9 and abs(alt - ORIGIN[2]) < 1e-3
+    )
+    props = line["properties"]
+    assert props["status"] == "exact" and props["length"] == 2400.0
+    assert props["cost"]["total"] == 51.95 and props["constraints"][0]["ok"] is True
+    for f in doc["features"][3:]:
+        ring = f["geometry"]["coordinates"][0]
+        assert f["geometry"]["type"] == "Polygon" and ring[0] == ring[-1] and len(ring) >= 4
+        area = sum(a[0] * b[1] - b[0] * a[1] for a, b in zip(ring, ring[1:], strict=False))
+        assert area > 0  # exterior rings counter-clockwise (RFC 7946, 3.1.6)
+
+
+def test_geojson_shapes_round_trip():
+    back = parse_export(export_plan(plan_3d(), "geojson"), "geojson")
+    assert (
+        math.dist(back["start"], [0, 0, 0]) < TOL_M
+        and math.dist(back["goal"], [2010, 910, 5]) < TOL_M
+    )
+    hemi = back["obstacles"][0]["ring"]
+    assert len(hemi) == 64 and all(abs(math.dist(v, [20, 25]) - 8) < TOL_M for v in hemi)
+    assert max_err(back["obstacles"][2]["ring"], [[30, 40], [36, 40], [36, 50], [30, 50]]) < TOL_M
+    radar = back["threats"][0]
+    assert radar["properties"]["kind"] == "radar"
+    assert all(abs(math.dist(v, [45, 45]) - 15) < TOL_M for v in radar["ring"])
+
+
+def test_kml_parses_and_round_trips_shapes():
+    text = export_plan(plan_3d(), "kml")
+    root = ET.fromstring(text)  # well-formed XML
+    assert root.tag == "{http://www.opengis.net/kml/2.2}kml"
+    assert "<altitudeMode>absolute</altitudeMode>" in text
+    back = parse_export(text, "kml")
+    assert math.dist(back["goal"], [2010, 910, 5]) < TOL_M
+    assert len(back["polygons"]) == 5
+    assert max_err(back["polygons"][3]["ring"], [[15, 40], [10, 52], [5, 40]]) < TOL_M
+
+
+def test_no_origin_is_an_error_naming_geo_origin():
+    plan = plan_3d()
+    plan["scenario"]["geo_origin"] = None
+    for fmt in FORMATS:
+        with pytest.raises(ExportError, match=r"geo\.origin.*origin"):
+            export_plan(plan, fmt)
+    # an explicit origin stands in for it
+    back = parse_export(export_plan(plan, "qgc", origin=ORIGIN), "qgc")
+    assert max_err(back["path"], waypoints(plan)) < TOL_M
+
+
+def test_bad_options():
+    with pytest.raises(ExportError, match="format"):
+        export_plan(plan_3d(), "gpx")
+    with pytest.raises(ExportError, match="firmware"):
+        export_plan(plan_3d(), "qgc", firmware="betaflight")
+    with pytest.raises(ExportError, match="end"):
+        export_plan(plan_3d(), "wpl", end="crash")
+    empty = plan_3d()
+    empty["path"] = []
+    with pytest.raises(ExportError, match="path"):
+        export_plan(empty, "kml")
+
+
+def test_export_of_a_real_plan():
+    skyroute = pytest.importorskip("skyroute")
+    if not hasattr(skyroute, "plan"):
+        pytest.skip("the binding is not built")
+    scn = skyroute.loads_scenario(
+        """
+name = "geo-demo"
+[world]
+bounds = [[0, 60], [0, 60], [0, 30]]
+[[world.obstacles]]
+kind = "cylinder"
+center = [30, 30]
+radius = 8
+height = 25
+[mission]
+start = [5, 5, 2]
+goal = [55, 52, 10]
+[geo]
+origin = [47.397742, 8.545594, 488.0]
+"""
+    )
+    plan = skyroute.plan(scn).to_dict()
+    if not plan["path"]:
+        pytest.skip(f"the planner gave no path ({plan['status']})")
+    for fmt in FORMATS:
+        back = parse_export(export_plan(plan, fmt, simplify=False), fmt)
+        assert max_err(back["path"], plan["path"]) < TOL_M
