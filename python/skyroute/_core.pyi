@@ -1,5 +1,6 @@
 # Stubs of the native module skyroute._core (crates/skyroute-py). Keep in step with it:
 # tests/test_stubs.py checks that every name here exists in the extension and back.
+from collections.abc import Sequence
 from os import PathLike
 from typing import Any
 
@@ -54,3 +55,12 @@ def load_movingai(path: str | PathLike[str]) -> npt.NDArray[np.bool_]: ...
 def load_movingai_scenarios(path: str | PathLike[str]) -> list[dict[str, Any]]: ...
 def check_occupancy(occupancy: Any, field: str = "occupancy") -> list[int]: ...
 def _panic_for_test() -> None: ...
+def astar(
+    occupancy: Any,
+    start: Sequence[int],
+    goal: Sequence[int],
+    corner_cutting: bool = False,
+    heuristic_weight: float = 1.0,
+    max_expansions: int | None = None,
+    deadline_s: float | None = None,
+) -> dict[str, Any]: ...

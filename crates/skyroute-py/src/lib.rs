@@ -6,9 +6,13 @@
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use serde_json::Value;
-use skyroute_core::plan::Plan;
+use skyroute_core::astar::{grid_astar, GridSearch, GridSearchOptions, SearchStatus};
+use skyroute_core::geom::polyline_length;
+use skyroute_core::plan::{Plan, Source, Status};
 use skyroute_core::scenario::PlannerConfig;
+use std::cell::RefCell;
 use std::path::PathBuf;
+use std::time::Instant;
 
 mod convert;
 mod errors;
@@ -106,6 +110,50 @@ fn check_occupancy(py: Python<'_>, occupancy: &Bound<'_, PyAny>, field: &str) ->
     Ok(g.size[..g.dim].to_vec())
 }
 
+thread_local! {
+    /// Search buffers reused by every `astar` call of a thread.
+    static GRID_SEARCH: RefCell<GridSearch> = RefCell::new(GridSearch::new());
+}
+
+/// Grid A* between two cells of an occupancy array (bool or uint8, indexed `[x, y]` or
+/// `[x, y, z]`, non-zero = blocked). Returns the plan dict; the path is in cell units.
+#[pyfunction]
+#[pyo3(signature = (occupancy, start, goal, corner_cutting=false, heuristic_weight=1.0, max_expansions=None, deadline_s=None))]
+#[allow(clippy::too_many_arguments)]
+fn astar<'py>(
+    py: Python<'py>,
+    occupancy: &Bound<'py, PyAny>,
+    start: &Bound<'py, PyAny>,
+    goal: &Bound<'py, PyAny>,
+    corner_cutting: bool,
+    heuristic_weight: f64,
+    max_expansions: Option<u64>,
+    deadline_s: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let to_py = |e| errors::to_py(py, e);
+    let grid = convert::occupancy_grid("occupancy", occupancy).map_err(to_py)?;
+    let s = convert::cell("start", start, grid.dim).map_err(to_py)?;
+    let g = convert::cell("goal", goal, grid.dim).map_err(to_py)?;
+    let opts = GridSearchOptions { corner_cutting, heuristic_weight, max_expansions, deadline_s };
+    let plan = guard(py, move || {
+        let t0 = Instant::now();
+        let found = GRID_SEARCH.with(|cell| grid_astar(&grid, s, g, &opts, &mut cell.borrow_mut()))?;
+        let status = match found.status {
+            SearchStatus::Found => Status::Exact,
+            SearchStatus::NoPath => Status::Infeasible,
+            SearchStatus::Budget | SearchStatus::Deadline => Status::Timeout,
+        };
+        let mut plan = Plan::new("astar", grid.dim, status);
+        plan.path.points = found.nodes.iter().map(|c| [c[0] as f64, c[1] as f64, c[2] as f64]).collect();
+        plan.source = vec![Source::Astar; plan.path.points.len()];
+        plan.length = polyline_length(&plan.path.points);
+        plan.stats.expansions = found.expansions;
+        plan.stats.time_s = t0.elapsed().as_secs_f64();
+        Ok(plan)
+    })?;
+    plan_dict(py, &plan)
+}
+
 /// Panics inside the guard: lets the tests check that no panic crosses into Python.
 #[pyfunction]
 fn _panic_for_test(py: Python<'_>) -> PyResult<()> {
@@ -122,6 +170,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(load_movingai, m)?)?;
     m.add_function(wrap_pyfunction!(load_movingai_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(check_occupancy, m)?)?;
+    m.add_function(wrap_pyfunction!(astar, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     Ok(())
 }
