@@ -33,6 +33,7 @@ pub mod scenario;
 pub mod sensing;
 pub mod shapes;
 pub mod smooth;
+pub mod terrain;
 pub mod threat;
 pub mod timing;
 pub mod world;

@@ -10,6 +10,7 @@ use crate::error::{check_finite, check_non_negative, check_positive, Error, Resu
 use crate::geom::{to_p3, P3};
 use crate::params::Params;
 use crate::shapes::Shape;
+use crate::terrain::Terrain;
 use crate::threat::{Threat, ThreatKind};
 use crate::world::World;
 use rand::{Rng, SeedableRng};
@@ -48,6 +49,18 @@ struct RawWorld {
     threats: Vec<RawThreat>,
     random: Option<RandomSpec>,
     map: Option<RawMap>,
+    terrain: Option<RawTerrain>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTerrain {
+    /// Spacing of the height grid (metres).
+    resolution: f64,
+    /// Inline heights, `heights[ix][iy]`.
+    heights: Option<Vec<Vec<f64>>>,
+    /// A `.npy` file of shape `(nx, ny)`, relative to the scenario file.
+    file: Option<String>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -447,6 +460,10 @@ impl Scenario {
             world.map_source = Some(m.movingai.clone());
         }
 
+        if let Some(t) = &rw.terrain {
+            world.terrain = Some(parse_terrain(t, &bounds, dim, base_dir)?);
+        }
+
         let u = raw.uav;
         check_non_negative("uav.radius", u.radius)?;
         check_non_negative("uav.margin", u.margin)?;
@@ -523,8 +540,25 @@ impl Scenario {
     }
 
     /// Height of the terrain under `p` (0 without a terrain map).
-    pub fn terrain_height(&self, _p: P3) -> f64 {
-        0.0
+    pub fn terrain_height(&self, p: P3) -> f64 {
+        self.world.terrain.as_ref().map_or(0.0, |t| t.height(p[0], p[1]))
+    }
+
+    /// The altitude band at `p` (3D): `[terrain + h_min, h_max]`, where `h_min` defaults
+    /// to 0 (the ground) and `h_max` to the top of the world. Planners never leave it.
+    pub fn altitude_band(&self, p: P3) -> (f64, f64) {
+        let lo = self.terrain_height(p) + self.constraints.h_min.unwrap_or(0.0);
+        let hi = self.constraints.h_max.unwrap_or(self.world.bounds[2][1]);
+        (lo, hi)
+    }
+
+    /// True when `p` is inside the altitude band (always true in 2D).
+    pub fn altitude_ok(&self, p: P3) -> bool {
+        if self.world.dim != 3 {
+            return true;
+        }
+        let (lo, hi) = self.altitude_band(p);
+        p[2] >= lo - 1e-9 && p[2] <= hi + 1e-9
     }
 
     /// Replaces the generated obstacles with those of another seed (a seeded study).
@@ -617,6 +651,14 @@ impl Scenario {
     pub fn validate_endpoints(&self) -> Result<()> {
         for (field, p) in [("mission.start", self.start), ("mission.goal", self.goal)] {
             validate_point(&self.world, &self.uav, field, p)?;
+            if !self.altitude_ok(p) {
+                let (lo, hi) = self.altitude_band(p);
+                return Err(Error::endpoint(
+                    field,
+                    &p[..3],
+                    format!("is outside the altitude band [{lo}, {hi}] (terrain + h_min, h_max)"),
+                ));
+            }
         }
         Ok(())
     }
@@ -776,6 +818,38 @@ fn parse_obstacle(o: &RawObstacle, f: &str, dim: usize, bounds: &[[f64; 2]; 3]) 
         }
     };
     Ok(shape)
+}
+
+fn parse_terrain(t: &RawTerrain, bounds: &[[f64; 2]; 3], dim: usize, base_dir: Option<&Path>) -> Result<Terrain> {
+    let f = "world.terrain";
+    if dim != 3 {
+        return Err(Error::invalid(f, "given", "a terrain needs a 3D world"));
+    }
+    let res = check_positive(&format!("{f}.resolution"), t.resolution)?;
+    let origin = [bounds[0][0], bounds[1][0]];
+    let terrain = match (&t.heights, &t.file) {
+        (Some(rows), None) => Terrain::from_rows(origin, res, rows)?,
+        (None, Some(file)) => {
+            let p = base_dir.map_or_else(|| PathBuf::from(file), |b| b.join(file));
+            Terrain::load_npy(&p, origin, res)?
+        }
+        _ => return Err(Error::invalid(f, "heights/file", "give exactly one of heights or file")),
+    };
+    let want = |k: usize| ((bounds[k][1] - bounds[k][0]) / res + 1e-9).floor() as usize + 1;
+    if terrain.nx != want(0) || terrain.ny != want(1) {
+        return Err(Error::Shape {
+            field: format!("{f}.heights"),
+            expected: format!(
+                "({}, {}) heights for bounds {:?} x {:?} at resolution {res}",
+                want(0),
+                want(1),
+                bounds[0],
+                bounds[1]
+            ),
+            got: format!("({}, {})", terrain.nx, terrain.ny),
+        });
+    }
+    Ok(terrain)
 }
 
 fn parse_threat(t: &RawThreat, f: &str, dim: usize) -> Result<Threat> {

@@ -23,6 +23,8 @@ pub struct World {
     pub map: Option<Arc<Grid>>,
     /// Path of the map file, for reports.
     pub map_source: Option<String>,
+    /// A terrain height map (3D): the ground under the altitude band.
+    pub terrain: Option<crate::terrain::Terrain>,
 }
 
 /// The nearest obstacle to a point.
@@ -39,7 +41,16 @@ pub struct Nearest {
 impl World {
     /// A world with no obstacles.
     pub fn empty(dim: usize, bounds: [[f64; 2]; 3], resolution: f64) -> Self {
-        World { dim, bounds, resolution, obstacles: vec![], threats: vec![], map: None, map_source: None }
+        World {
+            dim,
+            bounds,
+            resolution,
+            obstacles: vec![],
+            threats: vec![],
+            map: None,
+            map_source: None,
+            terrain: None,
+        }
     }
 
     /// True when `p` is inside the bounds (inclusive).

@@ -158,3 +158,57 @@ fn random_generator_reports_an_impossible_count() {
     let e = parse(&text).unwrap_err();
     assert_eq!(e.field(), "world.random.count");
 }
+
+const TERRAIN_BASE: &str = r#"
+[world]
+bounds = [[0, 20], [0, 10], [0, 30]]
+[world.terrain]
+resolution = 10.0
+HEIGHTS
+[mission]
+start = [1, 1, 5]
+goal = [19, 9, 12]
+[constraints]
+h_min = 2.0
+"#;
+
+#[test]
+fn terrain_inline_gives_a_terrain_relative_band() {
+    // nx = 20 / 10 + 1 = 3, ny = 10 / 10 + 1 = 2; heights[ix][iy].
+    let s = parse(&TERRAIN_BASE.replace("HEIGHTS", "heights = [[0, 0], [4, 4], [8, 8]]")).unwrap();
+    assert_eq!(s.terrain_height([15.0, 5.0, 0.0]), 6.0);
+    assert_eq!(s.altitude_band([15.0, 5.0, 0.0]), (8.0, 30.0));
+    assert!(!s.altitude_ok([15.0, 5.0, 7.0]));
+    // The goal at x = 19 sits above 7.6 m of ground: 12 m is in the band [9.6, 30].
+    assert!(s.altitude_ok(s.goal));
+    let e = parse(&TERRAIN_BASE.replace("HEIGHTS", "heights = [[0, 0], [4, 4]]")).unwrap_err();
+    assert_eq!(e.field(), "world.terrain.heights", "{e}");
+    assert!(e.to_string().contains("(3, 2)"), "{e}");
+    let e = parse(&TERRAIN_BASE.replace("HEIGHTS", "heights = [[0, 0], [4, 4], [8, 80]]")).unwrap_err();
+    assert_eq!(e.field(), "mission.goal", "{e}");
+}
+
+#[test]
+fn terrain_from_a_npy_file() {
+    // A v1.0 .npy header for a (3, 2) C-order float64 array, padded to 64 bytes.
+    let mut header = String::from("{'descr': '<f8', 'fortran_order': False, 'shape': (3, 2), }");
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+    bytes.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    bytes.extend_from_slice(header.as_bytes());
+    for v in [0.0f64, 0.0, 4.0, 4.0, 8.0, 8.0] {
+        bytes.extend_from_slice(&v.to_le_bytes());
+    }
+    let dir = std::env::temp_dir().join(format!("skyroute-terrain-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("dem.npy"), bytes).unwrap();
+    let s = Scenario::from_toml_str(&TERRAIN_BASE.replace("HEIGHTS", "file = \"dem.npy\""), Some(&dir)).unwrap();
+    assert_eq!(s.terrain_height([15.0, 5.0, 0.0]), 6.0);
+    let e =
+        Scenario::from_toml_str(&TERRAIN_BASE.replace("HEIGHTS", "file = \"missing.npy\""), Some(&dir)).unwrap_err();
+    assert!(matches!(e, Error::Io { .. }), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,0 +1,121 @@
+//! Terrain height maps (`[world.terrain]`): a height grid over the world's x-y bounds,
+//! inline (`heights`, indexed `[ix][iy]`) or in a `.npy` file of shape `(nx, ny)`.
+//! With a terrain, `h_min` is measured above the ground and the altitude band at `(x, y)`
+//! is `[terrain(x, y) + h_min, h_max]`.
+//!
+//! ```
+//! use skyroute_core::terrain::Terrain;
+//! let t = Terrain::new([0.0, 0.0], 10.0, 2, 2, vec![0.0, 10.0, 0.0, 10.0]).unwrap();
+//! assert_eq!(t.height(5.0, 5.0), 5.0); // bilinear
+//! ```
+
+use crate::error::{Error, Result};
+use serde::Serialize;
+use std::path::Path;
+
+/// A height grid: node `(ix, iy)` at `origin + (ix, iy) * resolution`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Terrain {
+    pub origin: [f64; 2],
+    pub resolution: f64,
+    pub nx: usize,
+    pub ny: usize,
+    /// Heights, `ix + nx * iy`.
+    #[serde(skip)]
+    pub heights: Vec<f64>,
+    /// Highest terrain point.
+    pub max_height: f64,
+}
+
+impl Terrain {
+    /// A terrain from heights in `ix + nx * iy` order.
+    pub fn new(origin: [f64; 2], resolution: f64, nx: usize, ny: usize, heights: Vec<f64>) -> Result<Self> {
+        if nx < 2 || ny < 2 || heights.len() != nx * ny {
+            return Err(Error::Shape {
+                field: "world.terrain.heights".into(),
+                expected: "at least 2 x 2 heights".into(),
+                got: format!("{nx} x {ny} ({} values)", heights.len()),
+            });
+        }
+        if let Some((i, h)) = heights.iter().enumerate().find(|(_, h)| !h.is_finite()) {
+            return Err(Error::invalid(format!("world.terrain.heights[{}][{}]", i % nx, i / nx), h, "must be finite"));
+        }
+        let max_height = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        Ok(Terrain { origin, resolution, nx, ny, heights, max_height })
+    }
+
+    /// Heights from rows `rows[ix][iy]`.
+    pub fn from_rows(origin: [f64; 2], resolution: f64, rows: &[Vec<f64>]) -> Result<Self> {
+        let nx = rows.len();
+        let ny = rows.first().map_or(0, Vec::len);
+        if let Some((i, r)) = rows.iter().enumerate().find(|(_, r)| r.len() != ny) {
+            return Err(Error::Shape {
+                field: format!("world.terrain.heights[{i}]"),
+                expected: format!("{ny} values like row 0"),
+                got: format!("{}", r.len()),
+            });
+        }
+        let mut h = vec![0.0; nx * ny];
+        for (ix, r) in rows.iter().enumerate() {
+            for (iy, v) in r.iter().enumerate() {
+                h[ix + nx * iy] = *v;
+            }
+        }
+        Self::new(origin, resolution, nx, ny, h)
+    }
+
+    /// Reads a 2D `.npy` array of shape `(nx, ny)` (float64 or float32, C or Fortran order).
+    pub fn load_npy(path: &Path, origin: [f64; 2], resolution: f64) -> Result<Self> {
+        let io = |m: String| Error::Io { path: path.display().to_string(), message: m };
+        let bytes = std::fs::read(path).map_err(|e| io(e.to_string()))?;
+        let npy = npyz::NpyFile::new(&bytes[..]).map_err(|e| io(format!("not a .npy file: {e}")))?;
+        let shape = npy.shape().to_vec();
+        if shape.len() != 2 {
+            return Err(Error::Shape {
+                field: "world.terrain.file".into(),
+                expected: "a 2D array (nx, ny)".into(),
+                got: format!("shape {shape:?}"),
+            });
+        }
+        let (nx, ny) = (shape[0] as usize, shape[1] as usize);
+        let fortran = npy.order() == npyz::Order::Fortran;
+        let dtype = npy.dtype();
+        let values: Vec<f64> = match dtype.descr().trim_matches('\'').trim_start_matches('|') {
+            "<f8" => npy.into_vec::<f64>().map_err(|e| io(e.to_string()))?,
+            "<f4" => npy.into_vec::<f32>().map_err(|e| io(e.to_string()))?.into_iter().map(f64::from).collect(),
+            other => {
+                return Err(Error::Shape {
+                    field: "world.terrain.file".into(),
+                    expected: "float64 or float32".into(),
+                    got: other.into(),
+                })
+            }
+        };
+        // C order: [ix][iy] with iy fastest; Fortran: ix fastest (our layout).
+        let heights = if fortran {
+            values
+        } else {
+            let mut h = vec![0.0; nx * ny];
+            for ix in 0..nx {
+                for iy in 0..ny {
+                    h[ix + nx * iy] = values[ix * ny + iy];
+                }
+            }
+            h
+        };
+        Self::new(origin, resolution, nx, ny, heights)
+    }
+
+    /// Bilinear height at `(x, y)`, clamped to the grid's edge outside it.
+    pub fn height(&self, x: f64, y: f64) -> f64 {
+        let fx = ((x - self.origin[0]) / self.resolution).clamp(0.0, (self.nx - 1) as f64);
+        let fy = ((y - self.origin[1]) / self.resolution).clamp(0.0, (self.ny - 1) as f64);
+        let (ix, iy) = ((fx.floor() as usize).min(self.nx - 2), (fy.floor() as usize).min(self.ny - 2));
+        let (tx, ty) = (fx - ix as f64, fy - iy as f64);
+        let h = |i: usize, j: usize| self.heights[i + self.nx * j];
+        (1.0 - tx) * (1.0 - ty) * h(ix, iy)
+            + tx * (1.0 - ty) * h(ix + 1, iy)
+            + (1.0 - tx) * ty * h(ix, iy + 1)
+            + tx * ty * h(ix + 1, iy + 1)
+    }
+}
