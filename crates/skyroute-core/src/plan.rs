@@ -79,6 +79,10 @@ pub struct Stats {
     pub replans: u64,
     /// Wall-clock planning time, seconds.
     pub time_s: f64,
+    /// Smallest clearance of the path from any obstacle of the true world, beyond the
+    /// UAV's inflation (metres; negative = the inflated UAV touches an obstacle).
+    /// `None` for an empty path or a world without obstacles.
+    pub min_clearance_m: Option<f64>,
 }
 
 /// Something that happened during planning (a trap, an escape, a replan, ...).

@@ -24,6 +24,7 @@ use crate::plan::{Event, Plan, Source, Status};
 use crate::scenario::{validate_point, PlannerConfig, Scenario};
 use crate::smooth;
 use crate::timing;
+use crate::world::World;
 
 /// Post-processing options, common to every planner.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -136,7 +137,30 @@ pub fn finish(scn: &Scenario, mut plan: Plan, opts: &PostOptions) -> Plan {
     }
     plan.waypoints.points = wp;
     plan.timing = tm;
+    plan.stats.min_clearance_m = min_clearance(world, &plan.path.points, infl);
     plan
+}
+
+/// Smallest clearance beyond `inflation` along `path`, sampled every quarter cell.
+pub fn min_clearance(world: &World, path: &[P3], inflation: f64) -> Option<f64> {
+    let ds = 0.25 * world.resolution;
+    let mut best = f64::INFINITY;
+    for (i, w) in path.windows(2).enumerate() {
+        let n = ((crate::geom::dist(w[0], w[1]) / ds).ceil() as usize).max(1);
+        for k in usize::from(i > 0)..=n {
+            let t = k as f64 / n as f64;
+            let p = [
+                w[0][0] + t * (w[1][0] - w[0][0]),
+                w[0][1] + t * (w[1][1] - w[0][1]),
+                w[0][2] + t * (w[1][2] - w[0][2]),
+            ];
+            best = best.min(world.clearance(p) - inflation);
+        }
+    }
+    if path.len() == 1 {
+        best = world.clearance(path[0]) - inflation;
+    }
+    best.is_finite().then_some(best)
 }
 
 /// True when the (dense) curve turns no more than `max_turn_deg` at any vertex.
