@@ -14,24 +14,37 @@ pub mod apf3d_planes;
 pub mod apf_classic;
 pub mod apf_improved;
 pub mod astar;
+pub mod post;
 
 /// The planner names a scenario, `skyroute.plan(..., planner=...)` and the CLI accept.
 pub const PLANNERS: &[&str] = &["astar", "apf_classic", "apf_improved", "apf3d_planes"];
 
-/// Plans `scn` with the planner and budgets of `cfg`.
+/// Plans `scn` with the planner and budgets of `cfg`, then post-processes the path for
+/// the mission (see [`post`]): the entry approach leg, optional shortcut and smoothing,
+/// waypoints, time parameterisation, route cost and the constraint checks.
 pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
     cfg.validate()?;
     scn.validate_endpoints()?;
     let t0 = Instant::now();
-    let mut plan = match cfg.name.as_str() {
-        "astar" => astar::plan(scn, cfg)?,
-        "apf_classic" => apf_classic::plan(scn, cfg)?,
-        "apf_improved" => apf_improved::plan(scn, cfg)?,
-        "apf3d_planes" => apf3d_planes::plan(scn, cfg)?,
-        other => return Err(Error::UnknownPlanner { name: other.into(), known: PLANNERS.join(", ") }),
-    };
+    let (cfg, opts) = post::split_options(cfg)?;
+    let plan = post::with_entry_leg(scn, &opts, |s| run(s, &cfg))?;
+    let mut plan = post::finish(scn, plan, &opts);
+    if plan.planner.is_empty() {
+        plan.planner = cfg.name.clone();
+    }
     plan.stats.time_s = t0.elapsed().as_secs_f64();
     Ok(plan)
+}
+
+/// Runs one planner by name, without post-processing. Planners register here.
+pub fn run(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
+    match cfg.name.as_str() {
+        "astar" => astar::plan(scn, cfg),
+        "apf_classic" => apf_classic::plan(scn, cfg),
+        "apf_improved" => apf_improved::plan(scn, cfg),
+        "apf3d_planes" => apf3d_planes::plan(scn, cfg),
+        other => Err(Error::UnknownPlanner { name: other.into(), known: PLANNERS.join(", ") }),
+    }
 }
 
 /// A wall-clock deadline, checked cheaply in loops (every `every` calls).
