@@ -1,0 +1,1 @@
+"""Benchmarks that run skyroute and its peers side by side on the same problems."""
