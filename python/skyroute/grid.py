@@ -61,7 +61,7 @@ def load_movingai(path: str | Path) -> Grid:
 
     >>> import pathlib, tempfile, skyroute
     >>> p = pathlib.Path(tempfile.mkdtemp()) / "tiny.map"
-    >>> _ = p.write_text("type octile\nheight 2\nwidth 3\nmap\n.@.\n...\n")
+    >>> _ = p.write_text("type octile\\nheight 2\\nwidth 3\\nmap\\n.@.\\n...\\n")
     >>> g = skyroute.load_movingai(p)
     >>> g.shape, bool(g.occupancy[1, 0]), bool(g.occupancy[1, 1])
     ((3, 2), True, False)
@@ -75,7 +75,7 @@ def load_movingai_scenarios(path: str | Path) -> list[MovingAIProblem]:
 
     >>> import pathlib, tempfile, skyroute
     >>> p = pathlib.Path(tempfile.mkdtemp()) / "tiny.map.scen"
-    >>> _ = p.write_text("version 1\n0\ttiny.map\t3\t2\t0\t0\t2\t1\t2.41421356\n")
+    >>> _ = p.write_text("version 1\\n0\\ttiny.map\\t3\\t2\\t0\\t0\\t2\\t1\\t2.41421356\\n")
     >>> problems = skyroute.load_movingai_scenarios(p)
     >>> problems[0].start, problems[0].goal, round(problems[0].optimal, 3)
     ((0, 0), (2, 1), 2.414)
