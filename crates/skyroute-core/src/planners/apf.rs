@@ -40,6 +40,7 @@
 use super::{apf3d_planes, apf_classic, apf_improved, Deadline};
 use crate::error::{Error, Result};
 use crate::geom::{add, dist, dot, norm, scale, sub, unit, P3};
+use crate::grid::DistanceField;
 use crate::params::ParamReader;
 use crate::plan::{Event, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
@@ -61,12 +62,11 @@ pub struct Sample {
     pub normal: P3,
 }
 
-/// The obstacles a potential field reacts to: analytic shapes (all of a world, or the
-/// subset known so far) with their bounding boxes for a cheap range test, inflated by
-/// the UAV's `radius + margin`.
-///
-/// Grid (MovingAI) worlds are not supported yet: [`ObstacleSet::from_world`] refuses a
-/// world with a map until the distance field of `grid.rs` can be sampled here.
+/// The obstacles a potential field reacts to, inflated by the UAV's `radius + margin`:
+/// analytic shapes (all of a world, or the subset known so far) with their bounding
+/// boxes for a cheap range test, and optionally a grid world's [`DistanceField`]
+/// (a MovingAI map), which acts as one obstacle: its interpolated distance and gradient
+/// at `p`, so a step costs O(1) in the number of blocked cells.
 #[derive(Debug, Clone)]
 pub struct ObstacleSet<'a> {
     dim: usize,
@@ -74,28 +74,44 @@ pub struct ObstacleSet<'a> {
     shapes: Vec<&'a Shape>,
     /// Per shape, its bounding box over the first `dim` axes.
     boxes: Vec<(P3, P3)>,
+    field: Option<&'a DistanceField>,
 }
 
 impl<'a> ObstacleSet<'a> {
     /// No obstacle known.
     pub fn empty(dim: usize, inflation: f64) -> Self {
-        ObstacleSet { dim, inflation, shapes: Vec::new(), boxes: Vec::new() }
+        ObstacleSet { dim, inflation, shapes: Vec::new(), boxes: Vec::new(), field: None }
     }
 
-    /// Every obstacle of `world` (the known-environment case).
+    /// Every obstacle of `world` (the known-environment case): its shapes and, for a grid
+    /// world, its map's distance field (computed once and cached by the grid).
     pub fn from_world(world: &'a World, inflation: f64) -> Result<Self> {
-        if world.map.is_some() {
-            return Err(Error::invalid(
-                "world.map",
-                world.map_source.as_deref().unwrap_or("<map>"),
-                "the potential-field planners do not support grid (MovingAI) worlds yet",
-            ));
-        }
         let mut s = Self::empty(world.dim, inflation);
         for o in &world.obstacles {
             s.push(o);
         }
+        if let Some(m) = &world.map {
+            s.set_field(Some(m.distance_field()));
+        }
         Ok(s)
+    }
+
+    /// Uses (or drops) a distance field as one more obstacle (a grid world's map, or the
+    /// known part of it).
+    pub fn set_field(&mut self, field: Option<&'a DistanceField>) {
+        self.field = field;
+    }
+
+    /// The Lipschitz constant of [`ObstacleSet::clearance`]: 1 for exact distances;
+    /// `sqrt(dim)` with a field, whose multilinear interpolation is 1-Lipschitz only
+    /// along each axis.
+    #[inline]
+    fn lipschitz(&self) -> f64 {
+        if self.field.is_some() {
+            (self.dim as f64).sqrt()
+        } else {
+            1.0
+        }
     }
 
     /// Adds one obstacle (e.g. one the sensor has just seen).
@@ -150,6 +166,15 @@ impl<'a> ObstacleSet<'a> {
                 f(Sample { clearance: c, normal: n });
             }
         }
+        if let Some(field) = self.field {
+            let (d, grad) = field.sample(p);
+            let c = d - self.inflation;
+            if c <= range {
+                if let Some(n) = unit(grad) {
+                    f(Sample { clearance: c, normal: n });
+                }
+            }
+        }
     }
 
     /// `min(cap, min_i d_i(p) - inflation)`: the clearance at `p`, exact up to `cap`.
@@ -162,6 +187,9 @@ impl<'a> ObstacleSet<'a> {
                 continue;
             }
             best = best.min(s.signed_distance(p, self.dim).0 - self.inflation);
+        }
+        if let Some(field) = self.field {
+            best = best.min(field.sample(p).0 - self.inflation);
         }
         best
     }
@@ -178,14 +206,16 @@ impl<'a> ObstacleSet<'a> {
     }
 
     /// True when the whole segment `a -> b` keeps clearance `>= 0` (it never enters an
-    /// inflated obstacle). Certified, not sampled: the clearance is 1-Lipschitz, so a
-    /// segment of length `L` whose end clearances satisfy `c_a + c_b >= L` is clear
-    /// everywhere; otherwise it is split in two, down to `L / 2^16`, and counted as
-    /// blocked below that (conservative).
+    /// inflated obstacle). Certified, not sampled: the clearance is `lip`-Lipschitz
+    /// (`lip = 1` for shapes, `sqrt(dim)` with a distance field), so a segment of length
+    /// `L` whose end clearances satisfy `c_a + c_b >= lip L` is clear everywhere;
+    /// otherwise it is split in two, down to `L / 2^16`, and counted as blocked below
+    /// that (conservative).
     pub fn segment_clear(&self, a: P3, b: P3) -> bool {
         let l = dist(a, b);
-        let ca = self.clearance(a, l + 1.0);
-        let cb = self.clearance(b, l + 1.0);
+        let cap = self.lipschitz() * l + 1.0;
+        let ca = self.clearance(a, cap);
+        let cb = self.clearance(b, cap);
         self.segment_clear_rec(a, ca, b, cb, 16)
     }
 
@@ -194,14 +224,14 @@ impl<'a> ObstacleSet<'a> {
             return false;
         }
         let l = dist(a, b);
-        if ca + cb >= l {
+        if ca + cb >= self.lipschitz() * l {
             return true;
         }
         if depth == 0 {
             return false;
         }
         let m = scale(add(a, b), 0.5);
-        let cm = self.clearance(m, l + 1.0);
+        let cm = self.clearance(m, self.lipschitz() * l + 1.0);
         self.segment_clear_rec(a, ca, m, cm, depth - 1) && self.segment_clear_rec(m, cm, b, cb, depth - 1)
     }
 }
