@@ -29,7 +29,7 @@ export class View3D {
   private pending = false;
 
   constructor(private readonly el: HTMLElement) {
-    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer = new THREE.WebGLRenderer({ antialias: true });
     this.renderer.setPixelRatio(Math.min(2, window.devicePixelRatio || 1));
     this.renderer.setClearColor(0xf4f6f8);
     el.appendChild(this.renderer.domElement);

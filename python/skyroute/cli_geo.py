@@ -1,0 +1,227 @@
+"""The geo commands of the ``skyroute`` CLI: ``export``, ``import-qgc``, ``view``, ``serve``.
+
+``skyroute.cli`` calls :func:`add_subcommands` with its subparsers; each command sets
+``func(args) -> int``. Errors are raised as ``ValueError`` / ``OSError`` (the package's
+typed errors among them), which the CLI prints without a traceback.
+
+    skyroute export plan.json --format qgc -o mission.plan
+    skyroute import-qgc mission.plan -o scenario.toml
+    skyroute view plan.json -o view.html --no-open
+    skyroute serve --port 8765
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import webbrowser
+from pathlib import Path
+from typing import Any
+
+from skyroute.export import FORMATS, SUFFIX, export_plan
+from skyroute.geo import GeoError
+
+__all__ = ["add_subcommands", "load_plan_dict"]
+
+
+def load_plan_dict(path: str | Path) -> dict[str, Any]:
+    """A plan JSON file (``skyroute plan --out``) as a dict."""
+    p = Path(path)
+    try:
+        data = json.loads(p.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as e:
+        raise GeoError(f"{p}: not a plan JSON file: line {e.lineno}: {e.msg}", "<plan>") from None
+    if not isinstance(data, dict) or "path" not in data:
+        raise GeoError(f"{p}: not a plan JSON file (no 'path')", "path")
+    return data
+
+
+def _origin(text: str | None) -> list[float] | None:
+    if text is None:
+        return None
+    try:
+        vals = [float(v) for v in text.replace(" ", "").split(",")]
+    except ValueError:
+        raise GeoError(f"--origin {text!r}: must be LAT,LON[,ALT]", "--origin") from None
+    if len(vals) not in (2, 3):
+        raise GeoError(f"--origin {text!r}: must be LAT,LON[,ALT]", "--origin")
+    return vals
+
+
+def _write(text: str, out: str | None, what: str) -> None:
+    if out is None or out == "-":
+        sys.stdout.write(text)
+        return
+    Path(out).write_text(text, encoding="utf-8")
+    print(f"wrote {what} {out}", file=sys.stderr)
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    plan = load_plan_dict(args.plan)
+    opts: dict[str, Any] = {"simplify": not args.no_simplify, "altitude_m": args.altitude}
+    if args.origin:
+        opts["origin"] = _origin(args.origin)
+    if args.format in ("qgc", "wpl"):
+        opts.update(firmware=args.firmware, end=args.end)
+        if args.takeoff_alt is not None:
+            opts["takeoff_alt_m"] = args.takeoff_alt
+        if args.format == "qgc" and args.bounds_fence:
+            opts["bounds_fence"] = True
+    text = export_plan(plan, args.format, **opts)
+    out = args.output
+    if out is None and not args.stdout:
+        out = str(Path(args.plan).with_suffix(SUFFIX[args.format]))
+    _write(text, out, args.format)
+    return 0
+
+
+def _cmd_import_qgc(args: argparse.Namespace) -> int:
+    from skyroute.qgc import import_qgc
+
+    _write(import_qgc(args.mission), args.output, "scenario")
+    return 0
+
+
+def _tiles(args: argparse.Namespace) -> str | None:
+    from skyroute.viewer import OSM_TILES
+
+    if args.no_tiles or args.tiles in ("", "none"):
+        return None
+    return args.tiles or OSM_TILES
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    from skyroute.viewer import write_view
+
+    plan = load_plan_dict(args.plan)
+    out = Path(args.output) if args.output else Path(args.plan).with_suffix(".html")
+    write_view(plan, out, tiles=_tiles(args))
+    print(f"wrote {out}", file=sys.stderr)
+    if not args.no_open:
+        webbrowser.open(out.resolve().as_uri())
+    return 0
+
+
+def _cmd_serve(args: argparse.Namespace) -> int:
+    from skyroute.viewer.server import serve
+
+    plan = load_plan_dict(args.plan) if args.plan else None
+    serve(
+        args.host,
+        args.port,
+        scenario=args.scenario,
+        plan=plan,
+        tiles=_tiles(args),
+        deadline_s=args.deadline,
+        max_body=args.max_body,
+        quiet=args.quiet,
+    )
+    return 0
+
+
+def _tile_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--tiles", metavar="URL", help="tile URL template {z}/{x}/{y} (default: OpenStreetMap)"
+    )
+    p.add_argument(
+        "--no-tiles", action="store_true", help="no map tiles, the local metric grid only"
+    )
+
+
+def add_subcommands(sub: Any) -> None:
+    """Registers ``export``, ``import-qgc``, ``view`` and ``serve`` on ``sub`` (the object
+    ``ArgumentParser.add_subparsers()`` returns)."""
+    e = sub.add_parser(
+        "export",
+        help="export a plan for QGroundControl, Mission Planner or a GIS",
+        description="Export a plan JSON as a QGroundControl .plan (qgc), MAVLink QGC WPL 110 "
+        "(wpl), GeoJSON or KML. The plan's scenario needs [geo] origin (or --origin).",
+    )
+    e.add_argument("plan", help="plan JSON (skyroute plan --out)")
+    e.add_argument("--format", "-f", required=True, choices=FORMATS)
+    e.add_argument(
+        "-o", "--output", help="output file (default: PLAN with the format's suffix; - for stdout)"
+    )
+    e.add_argument("--stdout", action="store_true", help="write to standard output")
+    e.add_argument("--origin", metavar="LAT,LON[,ALT]", help="geo origin when the plan has none")
+    e.add_argument(
+        "--firmware",
+        choices=("px4", "ardupilot"),
+        default="px4",
+        help="qgc/wpl: autopilot (default px4)",
+    )
+    e.add_argument(
+        "--end", choices=("land", "rtl"), default="land", help="qgc/wpl: last item (default land)"
+    )
+    e.add_argument(
+        "--takeoff-alt", type=float, metavar="M", help="qgc/wpl: takeoff altitude above home"
+    )
+    e.add_argument(
+        "--altitude",
+        type=float,
+        default=10.0,
+        metavar="M",
+        help="flight altitude of a 2D plan (default 10)",
+    )
+    e.add_argument(
+        "--bounds-fence",
+        action="store_true",
+        help="qgc: add the world bounds as an inclusion fence",
+    )
+    e.add_argument(
+        "--no-simplify",
+        action="store_true",
+        help="one waypoint per path vertex (no merging of collinear runs)",
+    )
+    e.set_defaults(func=_cmd_export)
+
+    i = sub.add_parser(
+        "import-qgc",
+        help="turn a QGroundControl .plan into a scenario",
+        description="Turn a QGroundControl .plan into a scenario TOML: home -> geo.origin, "
+        "exclusion geofences -> no-fly obstacles, first / last waypoint -> start / goal.",
+    )
+    i.add_argument("mission", help="QGroundControl .plan file")
+    i.add_argument("-o", "--output", help="scenario TOML to write (default: standard output)")
+    i.set_defaults(func=_cmd_import_qgc)
+
+    v = sub.add_parser(
+        "view",
+        help="write a self-contained HTML view of a plan",
+        description="Write a self-contained HTML page with the plan embedded (2D map, 3D view, "
+        "report) and open it. No server needed.",
+    )
+    v.add_argument("plan", help="plan JSON (skyroute plan --out)")
+    v.add_argument("-o", "--output", help="HTML file (default: PLAN.html)")
+    v.add_argument("--no-open", action="store_true", help="do not open a browser")
+    _tile_args(v)
+    v.set_defaults(func=_cmd_view)
+
+    s = sub.add_parser(
+        "serve",
+        help="serve the interactive viewer with a local planning API",
+        description="Serve the viewer with POST /api/plan: drag start and goal, add or remove "
+        "obstacles, choose the planner, re-plan. Binds 127.0.0.1 unless --host says otherwise.",
+    )
+    s.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
+    s.add_argument("--port", type=int, default=8765, help="port (default 8765; 0: any free port)")
+    s.add_argument("--scenario", help="scenario file the page opens with (default: a demo)")
+    s.add_argument("--plan", help="plan JSON whose scenario the page opens with")
+    s.add_argument(
+        "--deadline",
+        type=float,
+        default=2.0,
+        metavar="S",
+        help="planning deadline per request (default 2 s)",
+    )
+    s.add_argument(
+        "--max-body",
+        type=int,
+        default=1 << 20,
+        metavar="BYTES",
+        help="request body limit (default 1 MiB)",
+    )
+    s.add_argument("--quiet", action="store_true", help="no request log")
+    _tile_args(s)
+    s.set_defaults(func=_cmd_serve)
