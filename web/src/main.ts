@@ -24,6 +24,8 @@ interface Hook {
   lastError: string | null;
   view3d: boolean;
   replan: () => Promise<void>;
+  /** Page coordinates (CSS pixels) of a local point on the 2D map. */
+  screenPoint: (x: number, y: number) => [number, number];
 }
 
 declare global {
@@ -80,6 +82,7 @@ class App {
       lastError: null,
       view3d: false,
       replan: () => this.replan(),
+      screenPoint: (x, y) => this.map.screenPoint(x, y),
     };
     window.__skyroute = this.hook;
 

@@ -103,6 +103,12 @@ export class Map2D {
     return L.latLng(y, x);
   }
 
+  screenPoint(x: number, y: number): [number, number] {
+    const p = this.map.latLngToContainerPoint(this.ll(x, y));
+    const r = this.map.getContainer().getBoundingClientRect();
+    return [r.left + p.x, r.top + p.y];
+  }
+
   toLocal(ll: L.LatLng): [number, number] {
     if (this.enu) {
       const [x, y] = this.enu.toLocal(ll.lat, ll.lng);

@@ -1,0 +1,189 @@
+"""The viewer in a real headless browser (Debian's chromium through Playwright)."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+READY = "window.__skyroute && window.__skyroute.ready"
+
+
+def _plan_dict() -> dict:
+    from skyroute.viewer.server import DEFAULT_SCENARIO, plan_request
+
+    return plan_request(json.loads(json.dumps(DEFAULT_SCENARIO)))
+
+
+def _state(bp: Any) -> dict:
+    return bp.page.evaluate(
+        """() => { const h = window.__skyroute; return {
+            ready: h.ready, mode: h.mode, planCount: h.planCount, pathVertices: h.pathVertices,
+            path: h.plan ? h.plan.path : null, status: h.plan ? h.plan.status : null,
+            length: h.plan ? h.plan.length : null, lastError: h.lastError, view3d: h.view3d,
+            scenario: h.scenario,
+            reportLength: document.getElementById('report').dataset.length,
+            reportVertices: document.getElementById('report').dataset.vertices,
+            mapVertices: document.getElementById('map').dataset.pathVertices }; }"""
+    )
+
+
+def _non_blank(png: Path) -> tuple[int, float]:
+    from PIL import Image, ImageStat
+
+    img = Image.open(png).convert("RGB")
+    colours = len(img.resize((320, 200)).getcolors(maxcolors=1 << 16) or [])
+    spread = max(ImageStat.Stat(img).stddev)
+    return colours, spread
+
+
+def test_static_view_loads_without_errors(browser_page: Any, tmp_path: Path, artifacts: Path):
+    from skyroute.viewer import write_view
+
+    plan = _plan_dict()
+    html = write_view(plan, tmp_path / "view.html", tiles=None)
+    t0 = time.perf_counter()
+    browser_page.page.goto(html.resolve().as_uri())
+    browser_page.page.wait_for_function(READY)
+    load_s = time.perf_counter() - t0
+    s = _state(browser_page)
+    assert s["mode"] == "static"
+    assert s["pathVertices"] == len(plan["path"]) == int(s["mapVertices"])
+    assert s["reportVertices"] == str(len(plan["path"]))
+    assert s["view3d"] is True and browser_page.page.locator("#view3d canvas").count() == 1
+    assert browser_page.page.locator("#tools").is_hidden()  # no editing without a server
+    assert browser_page.page.locator("#report-summary").inner_text().count(plan["status"]) >= 1
+    browser_page.page.wait_for_timeout(300)
+    shot = artifacts / "viewer-static.png"
+    browser_page.page.screenshot(path=str(shot))
+    colours, spread = _non_blank(shot)
+    assert colours > 50 and spread > 20, (colours, spread)
+    assert browser_page.errors == []
+    print(f"static view: ready in {load_s:.2f} s, {len(plan['path'])} path vertices")
+
+
+def test_served_page_loads_and_plans(browser_page: Any, live_server: str, artifacts: Path):
+    t0 = time.perf_counter()
+    browser_page.page.goto(live_server)
+    browser_page.page.wait_for_function(READY)
+    load_s = time.perf_counter() - t0
+    s = _state(browser_page)
+    assert s["mode"] == "serve" and s["lastError"] is None
+    assert s["status"] == "exact" and s["planCount"] == 1
+    assert s["pathVertices"] == len(s["path"]) > 2
+    assert browser_page.page.locator("#tools").is_visible()
+    options = browser_page.page.locator("#planner option").all_inner_texts()
+    assert "astar" in options
+    shot = artifacts / "viewer-serve.png"
+    browser_page.page.screenshot(path=str(shot))
+    colours, spread = _non_blank(shot)
+    assert colours > 50 and spread > 20, (colours, spread)
+    assert browser_page.errors == []
+    print(f"served page: ready (first plan included) in {load_s:.2f} s")
+
+
+def _drag(bp: Any, selector: str, to: tuple[float, float]) -> None:
+    box = bp.page.locator(selector).bounding_box()
+    assert box, selector
+    bp.page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+    bp.page.mouse.down()
+    bp.page.mouse.move(to[0], to[1], steps=12)
+    bp.page.mouse.up()
+
+
+def _replan(bp: Any) -> dict:
+    before = _state(bp)["planCount"]
+    bp.page.click("#replan")
+    bp.page.wait_for_function(f"window.__skyroute.planCount > {before}")
+    return _state(bp)
+
+
+def test_drag_goal_and_replan_changes_path_and_report(
+    browser_page: Any, live_server: str, artifacts: Path
+):
+    page = browser_page.page
+    page.goto(live_server)
+    page.wait_for_function(READY)
+    before = _state(browser_page)
+    target = page.evaluate("window.__skyroute.screenPoint(15, 70)")
+    _drag(browser_page, ".sr-goal", tuple(target))
+    moved = _state(browser_page)["scenario"]["mission"]["goal"]
+    assert abs(moved[0] - 15) < 1.5 and abs(moved[1] - 70) < 1.5, moved
+    t0 = time.perf_counter()
+    after = _replan(browser_page)
+    replan_s = time.perf_counter() - t0
+    assert after["lastError"] is None and after["status"] == "exact"
+    assert after["path"] != before["path"]
+    assert (
+        abs(after["path"][-1][0] - moved[0]) < 1e-6 and abs(after["path"][-1][1] - moved[1]) < 1e-6
+    )
+    assert after["reportLength"] != before["reportLength"]
+    assert after["pathVertices"] == len(after["path"])
+    page.screenshot(path=str(artifacts / "viewer-replanned.png"))
+    assert browser_page.errors == []
+    print(f"re-plan round trip: {replan_s:.2f} s")
+
+
+def test_add_and_remove_obstacles_and_choose_planner(browser_page: Any, live_server: str):
+    page = browser_page.page
+    page.goto(live_server)
+    page.wait_for_function(READY)
+    base = _state(browser_page)
+    n0 = len(base["scenario"]["world"]["obstacles"])
+    # a circular obstacle on the path's middle vertex
+    mid = base["path"][len(base["path"]) // 2]
+    page.select_option("#tool", "circle")
+    page.fill("#radius", "6")
+    x, y = page.evaluate(f"window.__skyroute.screenPoint({mid[0]}, {mid[1]})")
+    page.mouse.click(x, y)
+    s = _state(browser_page)
+    assert len(s["scenario"]["world"]["obstacles"]) == n0 + 1
+    added = s["scenario"]["world"]["obstacles"][-1]
+    assert added["kind"] == "circle" and added["radius"] == 6
+    after = _replan(browser_page)
+    assert after["status"] == "exact" and after["path"] != base["path"]
+    # a no-fly polygon, drawn vertex by vertex
+    page.select_option("#tool", "polygon")
+    for px, py in ((5, 40), (20, 40), (12, 55)):
+        x, y = page.evaluate(f"window.__skyroute.screenPoint({px}, {py})")
+        page.mouse.click(x, y)
+    page.click("#finish-polygon")
+    s = _state(browser_page)
+    poly = s["scenario"]["world"]["obstacles"][-1]
+    assert poly["kind"] == "polygon" and len(poly["vertices"]) == 3
+    # remove the circle added first
+    page.select_option("#tool", "remove")
+    x, y = page.evaluate(
+        f"window.__skyroute.screenPoint({added['center'][0]}, {added['center'][1]})"
+    )
+    page.mouse.click(x, y)
+    s = _state(browser_page)
+    assert len(s["scenario"]["world"]["obstacles"]) == n0 + 1
+    assert all(o.get("center") != added["center"] for o in s["scenario"]["world"]["obstacles"])
+    # planner choice travels with the request
+    planners = page.locator("#planner option").all_inner_texts()
+    page.select_option("#planner", planners[-1])
+    after = _replan(browser_page)
+    assert after["lastError"] is None, after["lastError"]
+    assert page.evaluate("window.__skyroute.plan.planner") == planners[-1]
+    assert browser_page.errors == []
+
+
+def test_bad_scenario_shows_the_servers_message(browser_page: Any, live_server: str):
+    page = browser_page.page
+    page.goto(live_server)
+    page.wait_for_function(READY)
+    # the goal dragged onto an obstacle: the server answers 400, the page says why
+    target = page.evaluate("window.__skyroute.screenPoint(35, 40)")
+    _drag(browser_page, ".sr-goal", tuple(target))
+    s = _replan(browser_page)
+    assert s["lastError"] and "goal" in s["lastError"]
+    assert "goal" in page.locator("#message").inner_text()
+    # a 400 is logged by chromium as a failed resource load; nothing else may be
+    assert [e for e in browser_page.errors if "400" not in e] == []
+
+
+pytestmark = pytest.mark.filterwarnings("ignore::ResourceWarning")
