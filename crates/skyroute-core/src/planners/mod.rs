@@ -14,10 +14,11 @@ pub mod apf3d_planes;
 pub mod apf_classic;
 pub mod apf_improved;
 pub mod astar;
+pub mod hybrid;
 pub mod post;
 
 /// The planner names a scenario, `skyroute.plan(..., planner=...)` and the CLI accept.
-pub const PLANNERS: &[&str] = &["astar", "apf_classic", "apf_improved", "apf3d_planes"];
+pub const PLANNERS: &[&str] = &["astar", "apf_classic", "apf_improved", "apf3d_planes", "hybrid"];
 
 /// Plans `scn` with the planner and budgets of `cfg`, then post-processes the path for
 /// the mission (see [`post`]): the entry approach leg, optional shortcut and smoothing,
@@ -43,6 +44,7 @@ pub fn run(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
         "apf_classic" => apf_classic::plan(scn, cfg),
         "apf_improved" => apf_improved::plan(scn, cfg),
         "apf3d_planes" => apf3d_planes::plan(scn, cfg),
+        "hybrid" => hybrid::plan(scn, cfg),
         other => Err(Error::UnknownPlanner { name: other.into(), known: PLANNERS.join(", ") }),
     }
 }

@@ -1,0 +1,564 @@
+//! `hybrid`: the paper's main contribution (shared/spec/apf.md sections 5 and 6). The
+//! potential field flies (the improved APF in 2D, the plane-decomposed APF in 3D); when
+//! it is trapped in a local minimum, or the goal proves unreachable, A* plans a way out
+//! on the known occupancy grid and the APF resumes at the exit node.
+//!
+//! 1. Fly APF steps ([`ApfStepper`]).
+//! 2. On a trap at `p*`, plan A* on the known grid (obstacles inflated by the UAV's
+//!    `radius + margin`, 8-/26-connected, the mission's edge costs) from `p*` to the goal.
+//! 3. Follow that path to the exit node `q_j`: the first node with `|q_j - p*| >= D_exit`
+//!    (default `rho0 + step`), `rho_g(q_j) < rho_g(p*)` and where the field agrees with
+//!    the path, `F(q_j) . (q_(j+1) - q_j) > 0`. Resume APF there.
+//! 4. Tabu: a trap within `goal_tol` of an earlier one doubles `D_exit`; after
+//!    `max_escapes` traps, follow the A* path to the goal.
+//! 5. No A* path: `infeasible`.
+//!
+//! **Unknown environments.** With `uav.sensor_range` set, the UAV starts knowing nothing.
+//! Before each step it senses ([`KnownShapes::sense`]): obstacles whose surface is within
+//! range and visible join the APF's obstacle set and are rasterised into the known grid
+//! (incrementally: only the new obstacle's box of nodes). A* plans on the known grid with
+//! unknown space free. While an A* segment is followed, a newly sensed obstacle that
+//! blocks the rest of it triggers a replan from the current point. Every move is checked
+//! against the true world: touching an obstacle not yet sensed is status `collision`,
+//! reported with the path flown so far.
+//!
+//! Every vertex carries its source (`apf` or `astar`); `stats.escapes` counts the A*
+//! escapes and `stats.replans` the replans; the events record each trap with its
+//! criterion, each escape's start and end, each replan and each sensed obstacle.
+//!
+//! Parameters: those of the APF model flown (see `apf_improved` / `apf3d_planes`), plus
+//!
+//! | name | default | meaning |
+//! |---|---|---|
+//! | `apf` | `apf_improved` (2D), `apf3d_planes` (3D) | the field flown; `apf_classic` also works |
+//! | `max_escapes` | 3 | escapes before following A* to the goal (>= 0; 0 = A* at the first trap) |
+//! | `d_exit` | `rho0 + step` | the exit distance `D_exit` (m) |
+//! | `heuristic_weight` | 1.0 | A*'s heuristic weight (>= 1) |
+//! | `corner_cutting` | false | A*'s corner rule |
+//!
+//! Budgets: `planner.max_steps` bounds the APF steps (C5, status `timeout`), and also the
+//! A* nodes followed; `planner.max_expansions` each A* search; `planner.deadline_s` the
+//! whole flight.
+//!
+//! ```
+//! use skyroute_core::scenario::Scenario;
+//! // A U-shaped trap facing the goal: the field alone is caught inside it.
+//! let scn = Scenario::from_toml_str(r#"
+//!     [world]
+//!     bounds = [[0, 40], [0, 30]]
+//!     obstacles = [
+//!         { kind = "box", min = [20, 8], max = [22, 22] },
+//!         { kind = "box", min = [12, 20], max = [22, 22] },
+//!         { kind = "box", min = [12, 8], max = [22, 10] },
+//!     ]
+//!     [mission]
+//!     start = [5, 15]
+//!     goal = [35, 15]
+//!     [planner]
+//!     name = "hybrid"
+//! "#, None).unwrap();
+//! let plan = skyroute_core::planners::plan(&scn, &scn.planner).unwrap();
+//! assert_eq!(plan.status.as_str(), "exact");
+//! assert!(plan.stats.escapes >= 1);
+//! ```
+
+use super::apf::{ApfStepper, ObstacleSet, StepOutcome};
+use super::Deadline;
+use crate::astar::{GridCost, GridMap, GridSearch, GridSearchOptions, MissionCost, SearchStatus};
+use crate::error::{Error, Result};
+use crate::geom::{dist, dot, sub, P3};
+use crate::grid::Grid;
+use crate::params::{ParamReader, Params};
+use crate::plan::{Event, Plan, Source, Status};
+use crate::scenario::{PlannerConfig, Scenario};
+use crate::sensing::KnownShapes;
+use crate::shapes::Shape;
+use crate::world::World;
+
+/// The hybrid's own parameters (the rest go to the APF model).
+#[derive(Debug, Clone, PartialEq)]
+pub struct HybridParams {
+    pub apf: String,
+    pub max_escapes: u64,
+    pub d_exit: Option<f64>,
+    pub heuristic_weight: f64,
+    pub corner_cutting: bool,
+}
+
+const OWN: &[&str] = &["apf", "max_escapes", "d_exit", "heuristic_weight", "corner_cutting"];
+
+impl HybridParams {
+    /// Splits `cfg` into the hybrid's parameters and the APF model's configuration.
+    pub fn split(scn: &Scenario, cfg: &PlannerConfig) -> Result<(HybridParams, PlannerConfig)> {
+        let mine: Params =
+            cfg.params.iter().filter(|(k, _)| OWN.contains(&k.as_str())).map(|(k, v)| (k.clone(), v.clone())).collect();
+        let mut r = ParamReader::new(&mine);
+        let default_apf = if scn.world.dim == 3 { "apf3d_planes" } else { "apf_improved" };
+        let apf = r.choice("apf", default_apf, &["apf_classic", "apf_improved", "apf3d_planes"])?;
+        let max_escapes = r.int("max_escapes", 3, 0)? as u64;
+        let d_exit = match mine.get("d_exit") {
+            Some(_) => Some(r.positive("d_exit", 1.0)?),
+            None => None,
+        };
+        let heuristic_weight = r.float("heuristic_weight", 1.0)?;
+        if heuristic_weight < 1.0 {
+            return Err(Error::param("heuristic_weight", heuristic_weight, "must be >= 1"));
+        }
+        let corner_cutting = r.boolean("corner_cutting", false)?;
+        r.finish()?;
+        let mut rest = cfg.clone();
+        rest.params.retain(|k, _| !OWN.contains(&k.as_str()));
+        Ok((HybridParams { apf, max_escapes, d_exit, heuristic_weight, corner_cutting }, rest))
+    }
+}
+
+/// The inflation that makes every edge between free grid nodes safe: the world's
+/// clearance is 1-Lipschitz, so when both ends of an edge of length `L` keep clearance
+/// `inflation + L/2`, every point of the edge keeps `inflation`. The longest edge is the
+/// cell diagonal `resolution * sqrt(dim)`, so nodes are blocked within
+/// `inflation + resolution * sqrt(dim) / 2` of an obstacle. A path on such a grid never
+/// touches the inflated obstacles between its nodes, at the price of closing gaps
+/// narrower than about one cell more than the plain inflation would.
+pub fn certified_inflation(inflation: f64, resolution: f64, dim: usize) -> f64 {
+    inflation + 0.5 * resolution * (dim as f64).sqrt()
+}
+
+/// Blocks every node of `grid` within `inflation` of `shape` (its bounding box of nodes
+/// only); returns how many nodes it newly blocked.
+pub fn block_shape(grid: &mut Grid, shape: &Shape, inflation: f64) -> usize {
+    let (lo, hi) = shape.aabb();
+    let pad = inflation + 1e-9 * grid.resolution;
+    let lo = [lo[0] - pad, lo[1] - pad, lo[2] - pad];
+    let hi = [hi[0] + pad, hi[1] + pad, hi[2] + pad];
+    let Some((a, b)) = grid.node_range(lo, hi) else { return 0 };
+    let mut n = 0;
+    for z in a[2]..=b[2] {
+        for y in a[1]..=b[1] {
+            let row = grid.index([0, y, z]);
+            for x in a[0]..=b[0] {
+                if !grid.blocked[row + x] && shape.signed_distance(grid.point([x, y, z]), grid.dim).0 < inflation {
+                    grid.blocked[row + x] = true;
+                    n += 1;
+                }
+            }
+        }
+    }
+    n
+}
+
+/// Blocks the nodes outside the altitude band (3D): below `terrain + h_min`, above
+/// `h_max`. Planners never leave the band.
+pub fn block_outside_band(grid: &mut Grid, scn: &Scenario) {
+    if grid.dim != 3
+        || (scn.constraints.h_min.is_none() && scn.constraints.h_max.is_none() && scn.world.terrain.is_none())
+    {
+        return;
+    }
+    for i in 0..grid.len() {
+        if !grid.blocked[i] && !scn.altitude_ok(grid.point(grid.coord(i))) {
+            grid.blocked[i] = true;
+        }
+    }
+}
+
+/// The free node nearest to `p` whose straight connection to `p` is clear of `obs`
+/// (searched in growing rings up to 3 cells).
+fn connect_node(grid: &Grid, obs: &ObstacleSet, p: P3) -> Option<[usize; 3]> {
+    let r = grid.resolution;
+    let mut best: Option<(f64, [usize; 3])> = None;
+    for ring in 1..=3usize {
+        let h = ring as f64 * r;
+        let Some((a, b)) = grid.node_range([p[0] - h, p[1] - h, p[2] - h], [p[0] + h, p[1] + h, p[2] + h]) else {
+            return None;
+        };
+        for z in a[2]..=b[2] {
+            for y in a[1]..=b[1] {
+                for x in a[0]..=b[0] {
+                    let c = [x, y, z];
+                    if grid.blocked[grid.index(c)] {
+                        continue;
+                    }
+                    let q = grid.point(c);
+                    let d = dist(p, q);
+                    if best.is_some_and(|(bd, _)| bd <= d) {
+                        continue;
+                    }
+                    if d < 1e-12 || obs.segment_clear(p, q) {
+                        best = Some((d, c));
+                    }
+                }
+            }
+        }
+        if best.is_some() {
+            return best.map(|(_, c)| c);
+        }
+    }
+    None
+}
+
+/// What a grid search from the current position gave.
+enum Route {
+    /// World points from the current position (exclusive) to the goal (inclusive).
+    Found(Vec<P3>),
+    NoPath(String),
+    Budget(String),
+}
+
+/// The known world for A*: the occupancy grid, its search form, and the search buffers.
+struct KnownMap {
+    grid: Grid,
+    map: GridMap,
+    dirty: bool,
+    search: GridSearch,
+    opts: GridSearchOptions,
+}
+
+impl KnownMap {
+    fn new(grid: Grid, opts: GridSearchOptions) -> Result<Self> {
+        let map = GridMap::new(&grid)?;
+        Ok(KnownMap { grid, map, dirty: false, search: GridSearch::new(), opts })
+    }
+
+    /// A* from `from` to the goal on the known grid.
+    fn route(
+        &mut self,
+        scn: &Scenario,
+        cost_world: &World,
+        obs: &ObstacleSet,
+        from: P3,
+        expansions: &mut u64,
+    ) -> Result<Route> {
+        if self.dirty {
+            self.map = GridMap::new(&self.grid)?;
+            self.dirty = false;
+        }
+        let Some(s) = connect_node(&self.grid, obs, from) else {
+            return Ok(Route::NoPath(format!("no free grid node connects to {:?}", &from[..scn.world.dim])));
+        };
+        let Some(g) = connect_node(&self.grid, obs, scn.goal) else {
+            return Ok(Route::NoPath("the goal has no free grid node near it".into()));
+        };
+        let cost = MissionCost::new(cost_world, scn.cost, &self.grid);
+        let found = self.map.astar_with(s, g, &self.opts, &GridCost::Mission(&cost), &mut self.search)?;
+        *expansions += found.expansions;
+        match found.status {
+            SearchStatus::Found => {
+                let mut pts: Vec<P3> = Vec::with_capacity(found.nodes.len() + 1);
+                for &c in &found.nodes {
+                    let q = self.grid.point(c);
+                    if dist(q, from) > 1e-12 && pts.last() != Some(&q) {
+                        pts.push(q);
+                    }
+                }
+                if pts.last() != Some(&scn.goal) {
+                    pts.push(scn.goal);
+                }
+                Ok(Route::Found(pts))
+            }
+            SearchStatus::NoPath => Ok(Route::NoPath(format!(
+                "A* finds no path on the known {:?} grid inflated by {} m",
+                &self.grid.size[..self.grid.dim],
+                scn.uav.inflation()
+            ))),
+            SearchStatus::Budget => Ok(Route::Budget("max_expansions reached".into())),
+            SearchStatus::Deadline => Ok(Route::Budget("deadline_s passed".into())),
+        }
+    }
+}
+
+/// The state of one hybrid flight.
+struct Flight<'a> {
+    scn: &'a Scenario,
+    truth: ObstacleSet<'a>,
+    known: ObstacleSet<'a>,
+    sensed: Option<(KnownShapes, f64)>,
+    /// The inflation the known grid is rasterised with ([`certified_inflation`]).
+    grid_inflation: f64,
+    /// The world A*'s costs read (threats; obstacles are in the grid).
+    cost_world: World,
+    /// The known grid, built at the first trap (a flight without traps never pays for
+    /// rasterising the world) and then grown as obstacles are sensed.
+    map: Option<KnownMap>,
+    opts: GridSearchOptions,
+    path: Vec<P3>,
+    source: Vec<Source>,
+    plan: Plan,
+    deadline: Deadline,
+    /// Moves taken (APF steps and A* nodes), for the budget.
+    moves: u64,
+    max_moves: u64,
+}
+
+/// How a leg of the flight ended.
+enum End {
+    Done(Status),
+    /// The leg ended normally; keep flying.
+    Go,
+}
+
+impl<'a> Flight<'a> {
+    /// Senses from the current position; returns true when something new became known.
+    fn sense(&mut self, at: P3) -> bool {
+        let Some((known, range)) = self.sensed.as_mut() else { return false };
+        let new = known.sense(&self.scn.world, at, *range);
+        if new.is_empty() {
+            return false;
+        }
+        for &i in &new {
+            let s = &self.scn.world.obstacles[i];
+            self.known.push(s);
+            if let Some(m) = self.map.as_mut() {
+                if block_shape(&mut m.grid, s, self.grid_inflation) > 0 {
+                    m.dirty = true;
+                }
+            }
+            let mut e = Event::new(self.plan.stats.steps, "sensed_obstacle");
+            e.position = Some(at);
+            e.detail = Some(format!("world.obstacles[{i}] ({})", s.kind()));
+            self.plan.events.push(e);
+        }
+        true
+    }
+
+    /// A* from `from` to the goal on the known grid (built on first use).
+    fn route(&mut self, from: P3) -> Result<Route> {
+        if self.map.is_none() {
+            let world = &self.scn.world;
+            let mut g = match &self.sensed {
+                None => Grid::rasterise(world, self.grid_inflation)?,
+                Some((known, _)) => {
+                    let mut empty = world.clone();
+                    empty.obstacles.clear();
+                    let mut g = Grid::rasterise(&empty, self.grid_inflation)?;
+                    for &i in &known.order {
+                        block_shape(&mut g, &world.obstacles[i], self.grid_inflation);
+                    }
+                    g
+                }
+            };
+            block_outside_band(&mut g, self.scn);
+            self.map = Some(KnownMap::new(g, self.opts)?);
+        }
+        match self.map.as_mut() {
+            Some(map) => map.route(self.scn, &self.cost_world, &self.known, from, &mut self.plan.stats.expansions),
+            None => Ok(Route::NoPath("no known grid".into())),
+        }
+    }
+
+    fn event(&mut self, kind: &str, at: P3, detail: Option<String>) {
+        let mut e = Event::new(self.plan.stats.steps, kind);
+        e.position = Some(at);
+        e.detail = detail;
+        self.plan.events.push(e);
+    }
+
+    /// Moves to `q` from the current position, checking the true world.
+    fn fly_to(&mut self, q: P3, src: Source) -> Option<End> {
+        let p = *self.path.last().unwrap_or(&self.scn.start);
+        self.moves += 1;
+        if !self.truth.segment_clear(p, q) {
+            self.event(
+                "collision",
+                p,
+                Some(format!("the move to {:?} touches an obstacle not yet sensed", &q[..self.scn.world.dim])),
+            );
+            return Some(End::Done(Status::Collision));
+        }
+        self.path.push(q);
+        self.source.push(src);
+        None
+    }
+
+    /// Follows an A* route from the current position; `exit` decides where to leave it
+    /// (`None`: to the goal). Replans when a newly sensed obstacle blocks the rest.
+    fn follow(&mut self, mut route: Vec<P3>, exit: Option<(&ApfStepper, P3, f64)>) -> Result<(End, P3)> {
+        let mut i = 0;
+        loop {
+            if i >= route.len() {
+                return Ok((End::Done(Status::Exact), self.scn.goal));
+            }
+            if self.moves >= self.max_moves {
+                let at = *self.path.last().unwrap_or(&self.scn.start);
+                self.event("timeout", at, Some("max_steps reached while following A*".into()));
+                return Ok((End::Done(Status::Timeout), at));
+            }
+            if self.moves % 32 == 0 && self.deadline.passed() {
+                let at = *self.path.last().unwrap_or(&self.scn.start);
+                self.event("timeout", at, Some("deadline_s passed".into()));
+                return Ok((End::Done(Status::Timeout), at));
+            }
+            let q = route[i];
+            if let Some(end) = self.fly_to(q, Source::Astar) {
+                return Ok((end, q));
+            }
+            if self.sense(q) {
+                let rest_blocked = std::iter::once(q)
+                    .chain(route[i + 1..].iter().copied())
+                    .collect::<Vec<_>>()
+                    .windows(2)
+                    .any(|w| !self.known.segment_clear(w[0], w[1]));
+                if rest_blocked {
+                    self.plan.stats.replans += 1;
+                    self.event("replan", q, Some("a newly sensed obstacle blocks the A* path".into()));
+                    match self.route(q)? {
+                        Route::Found(r) => {
+                            route = r;
+                            i = 0;
+                            continue;
+                        }
+                        Route::NoPath(why) => {
+                            self.event("infeasible", q, Some(why));
+                            return Ok((End::Done(Status::Infeasible), q));
+                        }
+                        Route::Budget(why) => {
+                            self.event("timeout", q, Some(why));
+                            return Ok((End::Done(Status::Timeout), q));
+                        }
+                    }
+                }
+            }
+            if let Some((apf, p_star, d_exit)) = exit {
+                if i + 1 < route.len() {
+                    let next = route[i + 1];
+                    let far = dist(q, p_star) >= d_exit;
+                    let closer = dist(q, self.scn.goal) < dist(p_star, self.scn.goal);
+                    let agrees = apf
+                        .direction_at(q, &self.known, &self.scn.world.threats)
+                        .dir
+                        .is_some_and(|d| dot(d, sub(next, q)) > 0.0);
+                    if far && closer && agrees {
+                        return Ok((End::Go, q));
+                    }
+                }
+            }
+            i += 1;
+        }
+    }
+}
+
+/// Plans `scn` with the hybrid APF + A* planner.
+pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
+    let (hp, apf_cfg) = HybridParams::split(scn, cfg)?;
+    let mut apf = ApfStepper::from_config_as(scn, &apf_cfg, &hp.apf)?;
+    let infl = scn.uav.inflation();
+    let world = &scn.world;
+    let grid_infl = certified_inflation(infl, world.resolution, world.dim);
+    let truth = ObstacleSet::from_world(world, infl)?;
+    let n = world.obstacles.len();
+    let (known, sensed) = match scn.uav.sensor_range {
+        None => (truth.clone(), None),
+        Some(range) => {
+            if world.map.is_some() {
+                return Err(Error::invalid(
+                    "uav.sensor_range",
+                    range,
+                    "unknown environments are supported on analytic worlds; a voxel map (world.map) is flown known",
+                ));
+            }
+            (ObstacleSet::empty(world.dim, infl), Some((KnownShapes::new(n), range)))
+        }
+    };
+    let opts = GridSearchOptions {
+        corner_cutting: hp.corner_cutting,
+        heuristic_weight: hp.heuristic_weight,
+        max_expansions: cfg.max_expansions,
+        deadline_s: cfg.deadline_s,
+    };
+    let mut cost_world = world.clone();
+    cost_world.obstacles.clear();
+    cost_world.map = None;
+    let max_moves = apf.common.trap.max_steps;
+    let mut f = Flight {
+        scn,
+        truth,
+        known,
+        sensed,
+        grid_inflation: grid_infl,
+        cost_world,
+        map: None,
+        opts,
+        path: vec![scn.start],
+        source: vec![Source::Apf],
+        plan: Plan::new("hybrid", world.dim, Status::Timeout),
+        deadline: Deadline::from_secs(cfg.deadline_s),
+        moves: 0,
+        max_moves,
+    };
+    let d_exit0 = hp.d_exit.unwrap_or(apf.common.rho0 + apf.common.step);
+    let mut d_exit = d_exit0;
+    let mut traps: Vec<P3> = Vec::new();
+    f.sense(scn.start);
+    let status = loop {
+        if f.moves % 32 == 0 && f.deadline.passed() {
+            let at = apf.position();
+            f.event("timeout", at, Some("deadline_s passed".into()));
+            break Status::Timeout;
+        }
+        let outcome = apf.step(&f.known, &world.threats);
+        f.plan.stats.steps = apf.steps();
+        match outcome {
+            StepOutcome::Moved { to } => {
+                if let Some(End::Done(s)) = f.fly_to(to, Source::Apf) {
+                    break s;
+                }
+                f.sense(to);
+            }
+            StepOutcome::Reached { goal } => {
+                if f.path.last() != Some(&goal) {
+                    if let Some(End::Done(s)) = f.fly_to(goal, Source::Apf) {
+                        break s;
+                    }
+                }
+                break Status::Exact;
+            }
+            StepOutcome::Trapped { criterion, at } => {
+                let mut e = Event::new(apf.steps(), "local_minimum");
+                e.criterion = Some(criterion.as_str().into());
+                e.position = Some(at);
+                f.plan.events.push(e);
+                if criterion == super::apf::Criterion::C5 {
+                    break Status::Timeout;
+                }
+                if traps.iter().any(|&t| dist(t, at) <= apf.common.goal_tol) {
+                    d_exit *= 2.0;
+                }
+                traps.push(at);
+                f.plan.stats.escapes += 1;
+                let route = match f.route(at)? {
+                    Route::Found(r) => r,
+                    Route::NoPath(why) => {
+                        f.event("infeasible", at, Some(why));
+                        break Status::Infeasible;
+                    }
+                    Route::Budget(why) => {
+                        f.event("timeout", at, Some(why));
+                        break Status::Timeout;
+                    }
+                };
+                let final_escape = f.plan.stats.escapes > hp.max_escapes;
+                f.event(
+                    "escape_started",
+                    at,
+                    Some(if final_escape { "following A* to the goal".into() } else { format!("D_exit = {d_exit} m") }),
+                );
+                let exit = if final_escape { None } else { Some((&apf, at, d_exit)) };
+                let (end, q) = f.follow(route, exit)?;
+                match end {
+                    End::Done(s) => break s,
+                    End::Go => {
+                        f.event("escape_ended", q, None);
+                        apf.resume_at(q);
+                    }
+                }
+            }
+        }
+    };
+    let mut plan = f.plan;
+    plan.status = status;
+    plan.stats.steps = apf.steps();
+    plan.length = crate::geom::polyline_length(&f.path);
+    plan.cost = scn.cost.path_cost(world, &f.path);
+    plan.source = f.source;
+    plan.path.points = f.path;
+    Ok(plan)
+}
