@@ -12,6 +12,7 @@ from skyroute.export import (
     FORMATS,
     ExportError,
     export_plan,
+    mission_waypoints,
     parse_export,
     read_qgc,
     simplify_path,
@@ -94,7 +95,22 @@ def test_round_trip_3d_within_a_centimetre(fmt, simplify):
     expect = waypoints(plan, simplify=simplify)
     if not simplify:
         assert expect == [[float(c) for c in p] for p in plan["path"]]
+    if fmt in ("qgc", "wpl"):
+        # the start is on the ground (z = 0): the takeoff item stands there instead
+        assert math.dist(back["takeoff"], expect[0][:2]) < TOL_M
+        expect = expect[1:]
+        assert mission_waypoints(plan, simplify=simplify) == expect
     assert max_err(back["path"], expect) < TOL_M
+
+
+@pytest.mark.parametrize("fmt", ["qgc", "wpl"])
+def test_mission_keeps_the_start_when_asked_or_when_airborne(fmt):
+    plan = plan_3d()
+    back = parse_export(export_plan(plan, fmt, skip_ground_start=False), fmt)
+    assert max_err(back["path"], waypoints(plan)) < TOL_M
+    plan["path"][0] = [0, 0, 12.0]  # an airborne start, above the takeoff altitude
+    back = parse_export(export_plan(plan, fmt), fmt)
+    assert max_err(back["path"], waypoints(plan)) < TOL_M
 
 
 @pytest.mark.parametrize("fmt", FORMATS)
@@ -123,7 +139,8 @@ def test_qgc_plan_structure():
     assert m["firmwareType"] == 12 and m["vehicleType"] == 2
     assert m["cruiseSpeed"] == 8.0 and m["hoverSpeed"] == 8.0
     cmds = [it["command"] for it in m["items"]]
-    n = len(waypoints(plan))
+    n = len(mission_waypoints(plan))
+    assert n == len(waypoints(plan)) - 1
     assert cmds == [22] + [16] * n + [21]
     assert [it["doJumpId"] for it in m["items"]] == list(range(1, n + 3))
     for it in m["items"]:
@@ -174,7 +191,7 @@ def test_wpl_text_format():
     assert rows[0][:4] == ["0", "1", "0", "16"]  # home: current, absolute frame
     assert [float(c) for c in rows[0][8:11]] == ORIGIN
     assert [int(r[0]) for r in rows] == list(range(len(rows)))
-    assert [int(r[3]) for r in rows[1:]] == [22] + [16] * len(waypoints(plan_3d())) + [21]
+    assert [int(r[3]) for r in rows[1:]] == [22] + [16] * len(mission_waypoints(plan_3d())) + [21]
     assert all(r[2] == "3" for r in rows[1:]) and all(r[11] == "1" for r in rows)
 
 
@@ -234,7 +251,7 @@ def test_no_origin_is_an_error_naming_geo_origin():
             export_plan(plan, fmt)
     # an explicit origin stands in for it
     back = parse_export(export_plan(plan, "qgc", origin=ORIGIN), "qgc")
-    assert max_err(back["path"], waypoints(plan)) < TOL_M
+    assert max_err(back["path"], mission_waypoints(plan, origin=ORIGIN)) < TOL_M
 
 
 def test_bad_options():
@@ -275,5 +292,5 @@ origin = [47.397742, 8.545594, 488.0]
     if not plan["path"]:
         pytest.skip(f"the planner gave no path ({plan['status']})")
     for fmt in FORMATS:
-        back = parse_export(export_plan(plan, fmt, simplify=False), fmt)
+        back = parse_export(export_plan(plan, fmt, simplify=False, skip_ground_start=False), fmt)
         assert max_err(back["path"], plan["path"]) < TOL_M

@@ -46,6 +46,7 @@ __all__ = [
     "MAV_CMD_NAV_WAYPOINT",
     "export_plan",
     "footprint",
+    "mission_waypoints",
     "parse_export",
     "read_geojson",
     "read_kml",
@@ -243,6 +244,52 @@ def _qgc_item(
     }
 
 
+def _mission_plan(
+    plan: dict[str, Any],
+    origin: tuple[float, float, float],
+    *,
+    simplify: bool,
+    altitude_m: float,
+    takeoff_alt_m: float | None,
+    skip_ground_start: bool = True,
+) -> tuple[list[list[float]], list[tuple[float, float, float]], list[float], float, bool]:
+    """The mission's waypoints: (local points, their geodetic points, their altitudes
+    relative to home, the takeoff altitude, whether the start vertex was left to the
+    takeoff item).
+
+    A path that starts below the takeoff altitude (on the ground, typically z = 0) does not
+    repeat its start as a NAV_WAYPOINT: the takeoff item stands at the start, and a
+    waypoint there at 0 m would fly the vehicle back down to the ground after take-off.
+    """
+    wps = waypoints(plan, simplify=simplify, altitude_m=altitude_m)
+    geo = _geo(wps, origin)
+    rel = [alt - origin[2] for _, _, alt in geo]
+    takeoff = float(max(2.5, rel[0]) if takeoff_alt_m is None else takeoff_alt_m)
+    # "below" means by more than a curvature or rounding difference
+    skipped = bool(skip_ground_start and len(wps) > 1 and rel[0] < takeoff - 0.5)
+    if skipped:
+        return wps[1:], geo, rel, takeoff, True
+    return wps, geo, rel, takeoff, False
+
+
+def mission_waypoints(plan: dict[str, Any], **opts: Any) -> list[list[float]]:
+    """The local ``[x, y, z]`` points that the ``qgc`` and ``wpl`` exports write as
+    NAV_WAYPOINT items, for the same options as :func:`export_plan`: the plan's path
+    vertices (see :func:`waypoints`), less a start below the takeoff altitude, which
+    the takeoff item stands for.
+    """
+    origin = _origin(plan, opts.get("origin"))
+    wps, *_ = _mission_plan(
+        plan,
+        origin,
+        simplify=opts.get("simplify", True),
+        altitude_m=opts.get("altitude_m", 10.0),
+        takeoff_alt_m=opts.get("takeoff_alt_m"),
+        skip_ground_start=opts.get("skip_ground_start", True),
+    )
+    return wps
+
+
 def _mission_items(
     plan: dict[str, Any],
     origin: tuple[float, float, float],
@@ -251,13 +298,17 @@ def _mission_items(
     altitude_m: float,
     takeoff_alt_m: float | None,
     end: str,
+    skip_ground_start: bool = True,
 ) -> tuple[list[dict[str, Any]], list[float]]:
     """(items without home, the takeoff relative altitude)."""
-    wps = waypoints(plan, simplify=simplify, altitude_m=altitude_m)
-    geo = _geo(wps, origin)
-    rel = [alt - origin[2] for _, _, alt in geo]
-    if takeoff_alt_m is None:
-        takeoff_alt_m = max([2.5] + rel[:2])
+    _, geo, rel, takeoff_alt_m, skipped = _mission_plan(
+        plan,
+        origin,
+        simplify=simplify,
+        altitude_m=altitude_m,
+        takeoff_alt_m=takeoff_alt_m,
+        skip_ground_start=skip_ground_start,
+    )
     items: list[dict[str, Any]] = []
     lat0, lon0, _ = geo[0]
     items.append(
@@ -269,7 +320,8 @@ def _mission_items(
             takeoff_alt_m,
         )
     )
-    for (lat, lon, _), h in zip(geo, rel, strict=True):
+    first = 1 if skipped else 0
+    for (lat, lon, _), h in zip(geo[first:], rel[first:], strict=True):
         items.append(
             _qgc_item(
                 len(items) + 1,
@@ -316,6 +368,7 @@ def _qgc(plan: dict[str, Any], origin: tuple[float, float, float], opts: dict[st
         altitude_m=opts["altitude_m"],
         takeoff_alt_m=opts.get("takeoff_alt_m"),
         end=opts["end"],
+        skip_ground_start=opts.get("skip_ground_start", True),
     )
     uav = _scenario(plan).get("uav") or {}
     v = float(uav.get("v_max", 5.0) or 5.0)
@@ -375,12 +428,14 @@ def _qgc(plan: dict[str, Any], origin: tuple[float, float, float], opts: dict[st
 def read_qgc(text: str) -> dict[str, Any]:
     """A QGC ``.plan`` back in local coordinates: ``home`` (lat, lon, alt), ``items`` (the
     commands in order), ``path`` (the NAV_WAYPOINTs, local ``[x, y, z]``), ``takeoff_alt``,
+    ``takeoff`` (the takeoff item's local ``[x, y]``),
     ``fence_polygons`` ([(inclusion, [[x, y], ...])]), ``fence_circles``
     ([(inclusion, [x, y], radius)]), ``rally`` (local points), ``firmware_type``."""
     doc = json.loads(text)
     mission = doc["mission"]
     home = parse_origin(mission["plannedHomePosition"], "mission.plannedHomePosition")
     path, commands, takeoff = [], [], None
+    takeoff_xy: list[float] | None = None
     for it in mission["items"]:
         if it.get("type") != "SimpleItem":
             continue
@@ -391,6 +446,7 @@ def read_qgc(text: str) -> dict[str, Any]:
             path.append(list(geodetic_to_enu([[p[4], p[5], alt]], home)[0]))
         elif cmd == MAV_CMD_NAV_TAKEOFF:
             takeoff = float(p[6])
+            takeoff_xy = list(geodetic_to_enu([[p[4], p[5]]], home)[0][:2])
     fence = doc.get("geoFence") or {}
     polys = [
         (bool(f.get("inclusion")), [[x, y] for x, y, _ in geodetic_to_enu(f["polygon"], home)])
@@ -409,6 +465,7 @@ def read_qgc(text: str) -> dict[str, Any]:
         "items": commands,
         "path": path,
         "takeoff_alt": takeoff,
+        "takeoff": takeoff_xy,
         "fence_polygons": polys,
         "fence_circles": circles,
         "rally": rally,
@@ -429,6 +486,7 @@ def _wpl(plan: dict[str, Any], origin: tuple[float, float, float], opts: dict[st
         altitude_m=opts["altitude_m"],
         takeoff_alt_m=opts.get("takeoff_alt_m"),
         end=opts["end"],
+        skip_ground_start=opts.get("skip_ground_start", True),
     )
 
     def row(i: int, current: int, frame: int, cmd: int, params: list[Any]) -> str:
@@ -449,7 +507,7 @@ def _wpl(plan: dict[str, Any], origin: tuple[float, float, float], opts: dict[st
 
 def read_wpl(text: str) -> dict[str, Any]:
     """A ``QGC WPL 110`` file back: ``home``, ``items`` (commands after home), ``path``
-    (the NAV_WAYPOINTs after home, local ``[x, y, z]``)."""
+    (the NAV_WAYPOINTs after home, local ``[x, y, z]``), ``takeoff`` (local ``[x, y]``)."""
     lines = [ln for ln in text.splitlines() if ln.strip()]
     if not lines or not lines[0].startswith("QGC WPL"):
         raise ExportError("not a QGC WPL file: the first line must be 'QGC WPL 110'")
@@ -459,13 +517,16 @@ def read_wpl(text: str) -> dict[str, Any]:
     h = rows[0]
     home = parse_origin([float(h[8]), float(h[9]), float(h[10])], "home")
     path, commands = [], []
+    takeoff: list[float] | None = None
     for r in rows[1:]:
         frame, cmd = int(r[2]), int(r[3])
         commands.append(cmd)
+        if cmd == MAV_CMD_NAV_TAKEOFF:
+            takeoff = list(geodetic_to_enu([[float(r[8]), float(r[9])]], home)[0][:2])
         if cmd == MAV_CMD_NAV_WAYPOINT:
             alt = float(r[10]) + (home[2] if frame != MAV_FRAME_GLOBAL else 0.0)
             path.append(list(geodetic_to_enu([[float(r[8]), float(r[9]), alt]], home)[0]))
-    return {"home": home, "items": commands, "path": path}
+    return {"home": home, "items": commands, "path": path, "takeoff": takeoff}
 
 
 # ---------------------------------------------------------------------------------------
@@ -690,7 +751,9 @@ def export_plan(plan_dict: dict[str, Any], fmt: str, **opts: Any) -> str:
     ``geo.origin``), ``simplify=True`` (merge collinear runs of path vertices),
     ``altitude_m=10.0`` (the flight altitude of a 2D plan, metres above the origin's
     plane), QGC/WPL only: ``firmware="px4"|"ardupilot"``, ``end="land"|"rtl"``,
-    ``takeoff_alt_m`` (default: the higher of the first two waypoints, at least 2.5 m),
+    ``takeoff_alt_m`` (default: the start's altitude, at least 2.5 m),
+    ``skip_ground_start=True`` (a start below the takeoff altitude is left to the takeoff
+    item, see :func:`mission_waypoints`),
     ``cruise_speed`` / ``hover_speed`` (default: the UAV's ``v_max``), ``bounds_fence``
     (add the world bounds as an inclusion fence), ``ground_station``; GeoJSON/KML:
     ``segments=64`` (vertices of a circle's polygon).
