@@ -187,3 +187,74 @@ def test_bad_scenario_shows_the_servers_message(browser_page: Any, live_server: 
 
 
 pytestmark = pytest.mark.filterwarnings("ignore::ResourceWarning")
+
+
+def test_3d_plan_static_view(browser_page: Any, tmp_path: Path, artifacts: Path):
+    import skyroute
+    from skyroute.viewer import write_view
+
+    scn = skyroute.load_scenario(skyroute.scenario_path("paper-3d"))
+    plan = skyroute.plan(scn, deadline_s=5.0).to_dict()
+    assert plan["path"], plan["status"]
+    html = write_view(plan, tmp_path / "view3d.html", tiles=None)
+    browser_page.page.goto(html.resolve().as_uri())
+    browser_page.page.wait_for_function(READY)
+    s = _state(browser_page)
+    assert s["pathVertices"] == len(plan["path"])
+    assert s["view3d"] is True
+    browser_page.page.wait_for_timeout(300)
+    shot = artifacts / "viewer-3d.png"
+    browser_page.page.locator("#view3d").screenshot(path=str(shot))
+    colours, spread = _non_blank(shot)
+    assert colours > 20 and spread > 10, (colours, spread)  # the 3D canvas drew something
+    assert browser_page.errors == []
+
+
+def test_tiles_from_a_configured_url(browser_page: Any, tmp_path: Path):
+    """A geo plan over tiles from a tile server on 127.0.0.1 (the URL is configurable)."""
+    import io
+    import threading
+    from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+
+    from PIL import Image
+
+    from skyroute.viewer import write_view
+
+    buf = io.BytesIO()
+    Image.new("RGB", (256, 256), (200, 230, 200)).save(buf, "PNG")
+    tile = buf.getvalue()
+    hits: list[str] = []
+
+    class Tiles(BaseHTTPRequestHandler):
+        def do_GET(self) -> None:  # noqa: N802
+            hits.append(self.path)
+            self.send_response(200)
+            self.send_header("Content-Type", "image/png")
+            self.send_header("Content-Length", str(len(tile)))
+            self.send_header("Access-Control-Allow-Origin", "*")
+            self.end_headers()
+            self.wfile.write(tile)
+
+        def log_message(self, *args: Any) -> None:
+            pass
+
+    srv = ThreadingHTTPServer(("127.0.0.1", 0), Tiles)
+    threading.Thread(target=srv.serve_forever, daemon=True).start()
+    try:
+        plan = _plan_dict()  # the demo scenario has a geo origin
+        url = f"http://127.0.0.1:{srv.server_address[1]}/tiles/{{z}}/{{x}}/{{y}}.png"
+        html = write_view(plan, tmp_path / "tiles.html", tiles=url)
+        browser_page.page.goto(html.resolve().as_uri())
+        browser_page.page.wait_for_function(READY)
+        browser_page.page.wait_for_function(
+            "document.querySelectorAll('.leaflet-tile-loaded').length > 0"
+        )
+        assert hits and all(h.startswith("/tiles/") for h in hits)
+        z = int(hits[0].split("/")[2])
+        assert 15 <= z <= 22  # a 100 m world: street-level zoom around the origin
+        s = _state(browser_page)
+        assert s["pathVertices"] == len(plan["path"])
+        assert browser_page.errors == []
+    finally:
+        srv.shutdown()
+        srv.server_close()

@@ -115,8 +115,8 @@ export class View3D {
     const key = JSON.stringify(bounds);
     if (key !== this.framed) {
       this.framed = key;
-      this.controls.target.set(cx, (z0 + z1) / 2, -cy);
-      this.camera.position.set(cx - 0.6 * span, z0 + 0.9 * span, -cy + 1.1 * span);
+      this.controls.target.set(cx, z0 + 0.3 * (z1 - z0), -cy);
+      this.camera.position.set(cx - 0.8 * span, z0 + 1.1 * span, -cy + 1.4 * span);
       this.camera.near = span / 1000;
       this.camera.far = span * 100;
       this.camera.updateProjectionMatrix();
