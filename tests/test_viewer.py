@@ -179,3 +179,32 @@ def test_cli_import_qgc(cli, tmp_path):
     assert sc["geo"]["origin"] == ORIGIN and sc["world"]["obstacles"][0]["kind"] == "cylinder"
     (tmp_path / "bad.plan").write_text('{"fileType": "Plan", "mission": {"items": []}}')
     assert cli(["import-qgc", str(tmp_path / "bad.plan")]) == 2
+
+
+def _web_digest(web) -> str:
+    import hashlib
+
+    files = []
+    for name in ("index.html", "package-lock.json", "vite.config.ts", "src"):
+        p = web / name
+        files += [q for q in p.rglob("*") if q.is_file()] if p.is_dir() else [p]
+    h = hashlib.sha256()
+    for rel in sorted(q.relative_to(web).as_posix() for q in files):
+        h.update(rel.encode() + b"\0")
+        h.update((web / rel).read_bytes())
+        h.update(b"\0")
+    return h.hexdigest()
+
+
+def test_dist_was_built_from_the_current_web_sources():
+    from pathlib import Path
+
+    web = Path(__file__).resolve().parents[1] / "web"
+    if not (web / "package.json").is_file():
+        pytest.skip("no web/ sources beside the tests")
+    html = (DIST / "index.html").read_text()
+    m = re.search(r'<meta name="skyroute-source" content="sha256:([0-9a-f]{64})"', html)
+    assert m, "dist/index.html has no source stamp: rebuild with `npm --prefix web run build`"
+    assert m.group(1) == _web_digest(web), (
+        "python/skyroute/viewer/dist is stale: run `npm ci && npm run build` in web/"
+    )
