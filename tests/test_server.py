@@ -204,3 +204,25 @@ def test_concurrent_requests(server):
     goals = [r["path"][-1][0] for _, r in results[:12]]
     assert goals == [92 - i for i in range(12)]
     assert request(server, "GET", "/api/health")[0] == 200  # still up
+
+
+def test_initial_scenario_from_a_file_with_random_obstacles():
+    from skyroute.viewer.server import _initial_scenario
+
+    path = skyroute.scenario_path("paper-3d")
+    sc = _initial_scenario(path, None)
+    assert "random" not in sc["world"]  # generated obstacles are made explicit to edit them
+    scn = skyroute.load_scenario(path)
+    assert len(sc["world"]["obstacles"]) == len(scn.obstacles) > 0
+    again = skyroute.loads_scenario(json.dumps(sc), format="json")
+    assert again.dim == 3 and again.start == scn.start
+
+
+def test_initial_scenario_from_a_plan_and_the_default():
+    from skyroute.viewer.server import _initial_scenario
+
+    plan = skyroute.plan(skyroute.load_scenario(skyroute.scenario_path("paper-2d"))).to_dict()
+    sc = _initial_scenario(None, plan)
+    assert sc["mission"]["start"] == plan["scenario"]["start"]
+    assert _initial_scenario(None, None) == DEFAULT_SCENARIO
+    assert _initial_scenario(None, None) is not DEFAULT_SCENARIO  # a copy the page may edit

@@ -595,7 +595,10 @@ def _geojson(plan: dict[str, Any], origin: tuple[float, float, float], opts: dic
         "skyroute": {"origin": list(origin), "dim": _dim(plan)},
         "features": feats,
     }
-    return json.dumps(doc, indent=1) + "\n"
+    # One feature a line: compact, and still readable and diffable.
+    head = json.dumps({k: v for k, v in doc.items() if k != "features"})[:-1]
+    body = ",\n".join(json.dumps(f, separators=(",", ":")) for f in feats)
+    return f'{head}, "features": [\n{body}\n]}}\n'
 
 
 def read_geojson(text: str, origin: Sequence[float] | None = None) -> dict[str, Any]:
