@@ -5,6 +5,7 @@ from __future__ import annotations
 import http.client
 import json
 import threading
+import time
 from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 
@@ -156,13 +157,22 @@ def test_missing_content_length_is_refused(server):
     conn.close()
 
 
-def test_deadline_is_capped_by_the_server(server):
-    sc = json.loads(json.dumps(DEFAULT_SCENARIO))
-    sc["planner"]["deadline_s"] = 1e9
-    sc["world"]["resolution"] = 0.05  # 3.2 million cells: slow, but the deadline holds
-    status, plan = post(server, sc)
-    assert status == 200
-    assert plan["stats"]["time_s"] < 1.0 + 0.5  # the server's 1 s deadline, plus the grid build
+def test_deadline_is_capped_by_the_server():
+    srv = make_server(port=0, quiet=True, deadline_s=0.2)
+    threading.Thread(target=srv.serve_forever, daemon=True).start()
+    try:
+        sc = json.loads(json.dumps(DEFAULT_SCENARIO))
+        sc["planner"]["deadline_s"] = 1e9  # asks for more than the server gives
+        sc["world"]["resolution"] = 0.05  # 3.2 million cells: A* needs about 1 s here
+        t0 = time.perf_counter()
+        status, plan = post(srv, sc)
+        wall = time.perf_counter() - t0
+        assert status == 200
+        assert plan["status"] == "timeout", plan["stats"]
+        assert wall < 2.0
+    finally:
+        srv.shutdown()
+        srv.server_close()
 
 
 @pytest.mark.parametrize(

@@ -171,6 +171,7 @@ class ViewerServer(ThreadingHTTPServer):
 class Handler(BaseHTTPRequestHandler):
     server: ViewerServer
     server_version = "skyroute"
+    timeout = 30  # seconds a client may take to send its request (a stalled body)
     sys_version = ""
 
     def log_message(self, format: str, *args: Any) -> None:  # noqa: A002
