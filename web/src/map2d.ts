@@ -57,7 +57,8 @@ export class Map2D {
   readonly map: L.Map;
   private readonly enu: Enu | null;
   private readonly gridLayer = L.layerGroup();
-  private readonly worldLayer = L.layerGroup();
+  private readonly worldLayer = L.layerGroup(); // obstacles and the polygon being drawn
+  private readonly threatLayer = L.layerGroup();
   private readonly pathLayer = L.layerGroup();
   private readonly markerLayer = L.layerGroup();
   private fitted = false;
@@ -88,10 +89,20 @@ export class Map2D {
       L.tileLayer(tiles, { maxZoom: 22, maxNativeZoom: 19, attribution }).addTo(this.map);
     }
     this.gridLayer.addTo(this.map);
+    this.threatLayer.addTo(this.map);
     this.worldLayer.addTo(this.map);
     this.pathLayer.addTo(this.map);
     this.markerLayer.addTo(this.map);
     L.control.scale({ imperial: false }).addTo(this.map);
+    L.control
+      .layers(undefined, {
+        "metric grid": this.gridLayer,
+        threats: this.threatLayer,
+        obstacles: this.worldLayer,
+        path: this.pathLayer,
+        "start / goal": this.markerLayer,
+      })
+      .addTo(this.map);
     this.map.on("click", (e: L.LeafletMouseEvent) => this.handlers.onMapClick?.(this.toLocal(e.latlng)));
   }
 
@@ -151,6 +162,7 @@ export class Map2D {
       this.fitted = true;
     }
     this.worldLayer.clearLayers();
+    this.threatLayer.clearLayers();
     scene.threats.forEach((t) => {
       const intensity = Math.min(1, Math.max(0.15, (t.intensity ?? 1) / 2));
       L.polygon(circleRing(t.center, t.radius).map(([x, y]) => this.ll(x, y)), {
@@ -159,7 +171,7 @@ export class Map2D {
         dashArray: "6 4",
         fillOpacity: 0.12 * intensity + 0.05,
         interactive: false,
-      }).addTo(this.worldLayer);
+      }).addTo(this.threatLayer);
     });
     scene.obstacles.forEach((o, i) => {
       const ring = footprint(o);
