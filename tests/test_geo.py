@@ -153,3 +153,18 @@ origin = [{ORIGIN[0]}, {ORIGIN[1]}, {ORIGIN[2]}]
     )
     [ob] = scn.obstacles
     assert math.dist(ob["center"][:2], [20.0, 25.0]) < 1e-6
+
+
+def test_mission_start_and_goal_in_geo():
+    [(lat, lon, alt)] = enu_to_geodetic([[40.0, 30.0, 12.0]], ORIGIN)
+    raw = {
+        "world": {"bounds": [[0, 60], [0, 60], [0, 30]]},
+        "mission": {"start_geo": [ORIGIN[0], ORIGIN[1]], "goal_geo": [lat, lon, alt]},
+        "geo": {"origin": list(ORIGIN)},
+    }
+    m = resolve_geo(raw)["mission"]
+    assert m["start"] == pytest.approx([0, 0, 0], abs=1e-6)
+    assert m["goal"] == pytest.approx([40, 30, 12], abs=1e-6)
+    del raw["geo"]
+    with pytest.raises(GeoError, match=r"mission\.start_geo.*geo\.origin"):
+        resolve_geo(raw)

@@ -9,7 +9,8 @@ above the origin (the two differ by about 8 cm one kilometre away), and the expo
 write the true geodetic altitude.
 
 Obstacles and threats may be given in latitude/longitude instead of local metres
-(``center_geo = [lat, lon]`` or ``[lat, lon, alt]``, ``vertices_geo = [[lat, lon], ...]``);
+(``center_geo = [lat, lon]`` or ``[lat, lon, alt]``, ``vertices_geo = [[lat, lon], ...]``),
+and so may the mission's ``start_geo`` / ``goal_geo``;
 :func:`resolve_geo` turns a raw scenario dict into one with only local keys, which is
 what the core reads.
 
@@ -185,7 +186,9 @@ def _resolve_item(item: dict[str, Any], field: str, origin: Origin | None, dim: 
 def resolve_geo(raw: dict[str, Any]) -> dict[str, Any]:
     """A copy of a raw scenario dict with every ``center_geo`` / ``vertices_geo`` of
     ``world.obstacles`` and ``world.threats`` converted to local ``center`` / ``vertices``
-    through ``geo.origin``. A dict without geographic keys comes back equal.
+    through ``geo.origin``, and ``mission.start_geo`` / ``goal_geo`` to ``start`` /
+    ``goal`` (without an altitude: on the ground, z = 0). A dict without geographic keys
+    comes back equal.
 
     >>> raw = {"world": {"bounds": [[-50, 50], [-50, 50]],
     ...        "obstacles": [{"kind": "circle", "center_geo": [47.0, 8.0], "radius": 5}]},
@@ -210,4 +213,19 @@ def resolve_geo(raw: dict[str, Any]) -> dict[str, Any]:
         for i, item in enumerate(items):
             if isinstance(item, dict):
                 _resolve_item(item, f"world.{key}[{i}]", origin, dim)
+    mission = out.get("mission")
+    if isinstance(mission, dict):
+        for key in ("start", "goal"):
+            if f"{key}_geo" not in mission:
+                continue
+            field = f"mission.{key}"
+            if key in mission:
+                raise GeoError(f"{field}: give {key} or {key}_geo, not both", field)
+            if origin is None:
+                raise GeoError(
+                    f"{field}_geo needs geo.origin = [lat, lon, alt] in the scenario", "geo.origin"
+                )
+            g = _geo_point(mission.pop(f"{key}_geo"), f"{field}_geo")
+            [(x, y, z)] = geodetic_to_enu([g if len(g) == 3 else [g[0], g[1], origin[2]]], origin)
+            mission[key] = [x, y] if dim == 2 else [x, y, z if len(g) == 3 else 0.0]
     return out
