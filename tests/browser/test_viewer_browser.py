@@ -258,3 +258,21 @@ def test_tiles_from_a_configured_url(browser_page: Any, tmp_path: Path):
     finally:
         srv.shutdown()
         srv.server_close()
+
+
+def test_plan_without_scenario(browser_page: Any, tmp_path: Path):
+    """A plan on a bare grid has no scenario: the map frames the path alone."""
+    from skyroute.viewer import write_view
+
+    plan = {
+        "status": "exact",
+        "planner": "astar",
+        "path": [[2, 3], [10, 3], [14, 9]],
+        "source": ["astar"] * 3,
+        "length": 15.2,
+    }
+    html = write_view(plan, tmp_path / "bare.html", tiles=None)
+    browser_page.page.goto(html.resolve().as_uri())
+    browser_page.page.wait_for_function(READY)
+    assert _state(browser_page)["pathVertices"] == 3
+    assert browser_page.errors == []

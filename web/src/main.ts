@@ -221,7 +221,7 @@ class App {
   render(): void {
     const rs = this.plan?.scenario;
     const sc = this.scenario;
-    const bounds: Vec[] = sc?.world.bounds ?? rs?.bounds ?? [[0, 10], [0, 10]];
+    const bounds: Vec[] = sc?.world.bounds ?? rs?.bounds ?? pathBounds(this.plan?.path ?? []);
     const obstacles: Obstacle[] = sc ? (sc.world.obstacles ?? []) : (rs?.obstacles ?? []);
     const threats: Threat[] = sc ? (sc.world.threats ?? []) : (rs?.threats ?? []);
     const path = this.plan?.path ?? [];
@@ -248,6 +248,17 @@ class App {
     this.hook.ready = true;
     document.body.dataset.ready = "true";
   }
+}
+
+/** The world bounds of a plan without a scenario (a bare grid): its path's box, padded. */
+function pathBounds(path: Vec[]): Vec[] {
+  if (!path.length) return [[0, 10], [0, 10]];
+  const dims = path[0].length > 2 ? 3 : 2;
+  return Array.from({ length: dims }, (_, k) => {
+    const lo = Math.min(...path.map((p) => p[k])), hi = Math.max(...path.map((p) => p[k]));
+    const pad = Math.max(1, 0.1 * (hi - lo));
+    return [lo - pad, hi + pad];
+  });
 }
 
 function legend(): string {
