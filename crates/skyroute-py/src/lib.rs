@@ -101,15 +101,6 @@ fn load_movingai_scenarios(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, 
     Ok(out)
 }
 
-/// Validates an occupancy argument and returns its shape (bool or uint8, 2D or 3D);
-/// the same check `astar` applies. Raises `ShapeError` naming `field`.
-#[pyfunction]
-#[pyo3(signature = (occupancy, field="occupancy"))]
-fn check_occupancy(py: Python<'_>, occupancy: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<usize>> {
-    let g = convert::occupancy_grid(field, occupancy).map_err(|e| errors::to_py(py, e))?;
-    Ok(g.size[..g.dim].to_vec())
-}
-
 thread_local! {
     /// Search buffers reused by every `astar` call of a thread.
     static GRID_SEARCH: RefCell<GridSearch> = RefCell::new(GridSearch::new());
@@ -169,7 +160,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(load_movingai, m)?)?;
     m.add_function(wrap_pyfunction!(load_movingai_scenarios, m)?)?;
-    m.add_function(wrap_pyfunction!(check_occupancy, m)?)?;
     m.add_function(wrap_pyfunction!(astar, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     Ok(())

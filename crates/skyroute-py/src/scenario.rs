@@ -157,7 +157,7 @@ impl PyScenario {
 
     #[getter]
     fn uav<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        crate::convert::to_py(py, &self.inner.uav)
+        crate::convert::serde_to_py(py, &self.inner.uav)
     }
 
     #[getter]
