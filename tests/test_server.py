@@ -133,6 +133,11 @@ def test_bad_input_is_a_400_with_the_message(server, body, match):
     assert match in res["error"]
 
 
+def test_deeply_nested_json_is_a_400(server):
+    status, res = post(server, b"[" * 20000 + b"]" * 20000)
+    assert status == 400 and "nested" in res["error"]
+
+
 def test_body_size_is_capped(server):
     status, res = post(server, b" " * (65 * 1024))
     assert status == 413 and "limit" in res["error"]

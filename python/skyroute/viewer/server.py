@@ -258,6 +258,8 @@ class Handler(BaseHTTPRequestHandler):
             body = json.loads(raw)
         except (json.JSONDecodeError, UnicodeDecodeError) as e:
             return self._error(400, f"invalid JSON: {e}")
+        except RecursionError:
+            return self._error(400, "invalid JSON: nested too deeply")
         if not self.server.slots.acquire(timeout=10.0):
             return self._error(503, "the server is busy planning; try again")
         try:
