@@ -67,9 +67,15 @@ bench: install
 	$(CARGO) bench --workspace
 	$(BIN)/python -m skyroute.bench.astar_bench
 
-# The viewer's browser tests need Debian's chromium; .ci/run calls this when they are on.
-install-browser:
+# The viewer's browser tests (tests/browser) need Debian's chromium and the Python packages
+# of tests/browser/requirements.txt; without them they skip, except under CI=true, where
+# .ci/run calls this first.
+install-browser: $(STAMPS)/browser-deps
 	@command -v chromium >/dev/null 2>&1 || (apt-get update && apt-get install -y chromium)
+
+$(STAMPS)/browser-deps: tests/browser/requirements.txt $(STAMPS)/deps
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r tests/browser/requirements.txt
+	@mkdir -p $(STAMPS) && touch $@
 
 clean-stamps:
 	rm -rf $(STAMPS)
