@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+import skyroute
+
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 
@@ -26,3 +28,9 @@ def test_cli_example_names_real_files() -> None:
     root = README.parent
     for path in re.findall(r"skyroute plan (\S+)", README.read_text()):
         assert (root / path).is_file(), path
+
+
+def test_planners_table_lists_exactly_the_planners() -> None:
+    section = README.read_text().split("## Planners", 1)[1].split("\n## ", 1)[0]
+    listed = re.findall(r"^\| `(\w+)` \|", section, flags=re.M)
+    assert sorted(listed) == sorted(skyroute.PLANNERS), "update the README's planners table"

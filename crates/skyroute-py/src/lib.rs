@@ -42,6 +42,13 @@ fn plan_dict<'py>(py: Python<'py>, plan: &Plan) -> PyResult<Bound<'py, PyDict>> 
 /// Plans `scenario` with `planner` (default: the scenario's). `params` override the
 /// scenario's `[planner.params]` when the planner is the scenario's own, and are the only
 /// parameters otherwise; the budgets override the scenario's `[planner]` budgets.
+/// Returns the plan JSON as a dict (`skyroute.plan` wraps it in a `Plan`).
+///
+/// >>> import skyroute
+/// >>> s = skyroute.load_scenario(skyroute.scenario_path("paper-2d"))
+/// >>> d = skyroute._core.plan(s, "astar", {"heuristic_weight": 1.0})
+/// >>> d["status"], d["path"].shape[1]
+/// ('exact', 2)
 #[pyfunction]
 #[pyo3(signature = (scenario, planner=None, params=None, max_steps=None, max_expansions=None, deadline_s=None))]
 fn plan<'py>(
@@ -76,6 +83,12 @@ fn plan<'py>(
 
 /// Loads a MovingAI `.map` / `.3dmap` as a boolean array indexed `[x, y]` / `[x, y, z]`
 /// (True = blocked).
+///
+/// >>> import pathlib, tempfile, skyroute
+/// >>> p = pathlib.Path(tempfile.mkdtemp()) / "t.map"
+/// >>> _ = p.write_text("type octile\nheight 1\nwidth 2\nmap\n.@\n")
+/// >>> skyroute._core.load_movingai(p).tolist()
+/// [[False], [True]]
 #[pyfunction]
 fn load_movingai(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyAny>> {
     let grid = guard(py, move || skyroute_core::movingai::load_map(&path))?;
@@ -108,6 +121,11 @@ thread_local! {
 
 /// Grid A* between two cells of an occupancy array (bool or uint8, indexed `[x, y]` or
 /// `[x, y, z]`, non-zero = blocked). Returns the plan dict; the path is in cell units.
+///
+/// >>> import numpy as np, skyroute
+/// >>> d = skyroute._core.astar(np.zeros((3, 3), dtype=bool), [0, 0], [2, 2])
+/// >>> d["status"], d["path"].tolist()
+/// ('exact', [[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])
 #[pyfunction]
 #[pyo3(signature = (occupancy, start, goal, corner_cutting=false, heuristic_weight=1.0, max_expansions=None, deadline_s=None))]
 #[allow(clippy::too_many_arguments)]

@@ -9,7 +9,23 @@ use skyroute_core::scenario::Scenario;
 use std::path::{Path, PathBuf};
 
 /// A loaded, validated scenario. Build one with `Scenario.load`, `Scenario.from_toml` or
-/// `Scenario.from_json`; it never changes except through `reseed`.
+/// `Scenario.from_json` (or `skyroute.load_scenario`); it never changes except through
+/// `reseed`. Obstacles and threats read back as dicts with the scenario-file keys.
+///
+/// >>> from skyroute import Scenario
+/// >>> s = Scenario.from_toml('''
+/// ... [world]
+/// ... bounds = [[0, 20], [0, 20]]
+/// ... [[world.obstacles]]
+/// ... kind = "circle"
+/// ... center = [10, 10]
+/// ... radius = 3
+/// ... [mission]
+/// ... start = [1, 1]
+/// ... goal = [18, 18]
+/// ... ''')
+/// >>> s.dim, s.obstacles[0]
+/// (2, {'center': [10.0, 10.0], 'kind': 'circle', 'radius': 3.0})
 #[pyclass(name = "Scenario", module = "skyroute._core")]
 pub struct PyScenario {
     pub inner: Scenario,
@@ -120,7 +136,15 @@ impl PyScenario {
             .map(|inner| PyScenario { inner })
     }
 
-    /// Replaces the generated obstacles with those of another seed.
+    /// Replaces the obstacles of `[world.random]` with those of another seed (the file's
+    /// own obstacles stay); `InvalidValueError` when the scenario has no generator.
+    ///
+    /// >>> import skyroute
+    /// >>> s = skyroute.load_scenario(skyroute.scenario_path("paper-2d"))
+    /// >>> first = s.obstacles
+    /// >>> s.reseed(2)
+    /// >>> s.obstacles != first, len(s.obstacles) == len(first)
+    /// (True, True)
     fn reseed(&mut self, py: Python<'_>, seed: u64) -> PyResult<()> {
         self.inner.reseed(seed).py_err(py)
     }
