@@ -16,6 +16,7 @@ import numpy.typing as npt
 from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Polygon, Rectangle
 from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 
@@ -125,20 +126,34 @@ def _endpoints(ax: Any, plan: Plan, scn: Mapping[str, Any], dim: int) -> None:
         ax.scatter(*coords, s=90, zorder=5, edgecolors="k", clip_on=False, **style)
 
 
+def _event_style(kind: str) -> tuple[str, str, str]:
+    """Marker, colour and legend label of an event kind: traps stand out."""
+    if kind in ("local_minimum", "trap"):
+        return "x", "m", "trap"
+    if kind == "collision":
+        return "X", "r", "collision"
+    return "d", "0.3", "other events"
+
+
 def _events(ax: Any, plan: Plan, dim: int) -> None:
     for e in plan.events:
         pos = e.get("position")
         if pos is None:
             continue
+        marker, colour, _ = _event_style(str(e.get("kind", "")))
         coords = [[float(pos[k]) if k < len(pos) else 0.0] for k in range(dim)]
-        ax.scatter(*coords, marker="x", s=70, c="m", zorder=6)
+        big = marker != "d"
+        ax.scatter(*coords, marker=marker, s=80 if big else 30, c=colour, zorder=7 if big else 6)
 
 
 def _legend(ax: Any, plan: Plan) -> None:
     seen = dict.fromkeys(s for s, _ in _coloured_segments(plan))
-    handles = [Patch(color=SOURCE_COLORS.get(s, "k"), label=s) for s in seen]
-    if any(e.get("position") is not None for e in plan.events):
-        handles.append(Patch(color="m", label="events"))
+    handles: list[Any] = [Patch(color=SOURCE_COLORS.get(s, "k"), label=s) for s in seen]
+    styles = {
+        _event_style(str(e.get("kind", ""))) for e in plan.events if e.get("position") is not None
+    }
+    for marker, colour, label in sorted(styles, key=lambda m: m[2] != "trap"):
+        handles.append(Line2D([], [], ls="", marker=marker, color=colour, label=label))
     if handles:
         ax.legend(handles=handles, loc="upper left", fontsize="small")
 
