@@ -414,3 +414,81 @@ fn stepper_flies_on_the_known_subset_and_resumes_after_a_trap() {
     let d = st.direction_at([10.0, 20.0, 0.0], &truth, &[]);
     assert!(d.dir.unwrap()[0] > 0.0 && d.force > 0.0);
 }
+
+#[test]
+fn a_step_never_enters_an_obstacle_even_when_the_repulsion_is_too_weak() {
+    // With a negligible eta the attraction drives the UAV straight at the wall; the
+    // certified step check shortens or slides the step, and the path never touches it.
+    let s = scn(r#"
+        [world]
+        bounds = [[0, 40], [0, 40]]
+        [[world.obstacles]]
+        kind = "box"
+        min = [18, 5]
+        max = [20, 35]
+        [[world.obstacles]]
+        kind = "circle"
+        center = [30, 30]
+        radius = 3
+        [mission]
+        start = [3, 21]
+        goal = [36, 19]
+    "#);
+    let truth = ObstacleSet::from_world(&s.world, s.uav.inflation()).unwrap();
+    for planner in ["apf_classic", "apf_improved", "apf3d_planes"] {
+        let mut cfg = PlannerConfig::named(planner);
+        let gain = if planner == "apf3d_planes" { "eta1" } else { "eta" };
+        cfg.params.insert(gain.into(), ParamValue::Float(1e-9));
+        let p = planners::plan(&s, &cfg).unwrap();
+        assert_ne!(p.status, Status::Exact, "{planner}");
+        let c = path_min_clearance(&truth, &p.path.points);
+        assert!((-1e-9..0.05).contains(&c), "{planner}: pressed against the wall but never into it ({c})");
+    }
+}
+
+#[test]
+fn the_bucket_index_answers_like_the_linear_scan() {
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(9);
+    let mut shapes = vec![];
+    for i in 0..400 {
+        let c = [rng.random_range(0.0..100.0), rng.random_range(0.0..100.0), rng.random_range(0.0..20.0)];
+        let r = rng.random_range(0.3..4.0);
+        shapes.push(match i % 4 {
+            0 => Shape::Sphere { center: c, radius: r },
+            1 => Shape::Box { min: c, max: [c[0] + r, c[1] + 2.0 * r, c[2] + r] },
+            2 => Shape::Cylinder { center: [c[0], c[1], 0.0], radius: r, height: c[2] },
+            _ => {
+                Shape::Polygon { vertices: vec![[c[0], c[1]], [c[0] + r, c[1]], [c[0], c[1] + 3.0 * r]], height: None }
+            }
+        });
+    }
+    // One huge shape and one far outside the others' extent.
+    shapes.push(Shape::Box { min: [-50.0, 40.0, 0.0], max: [150.0, 42.0, 5.0] });
+    shapes.push(Shape::Sphere { center: [500.0, -300.0, 3.0], radius: 2.0 });
+    let mut linear = ObstacleSet::empty(3, 0.7);
+    let mut indexed = ObstacleSet::empty(3, 0.7);
+    for s in &shapes[..200] {
+        linear.push(s);
+        indexed.push(s);
+    }
+    indexed.build_index();
+    for s in &shapes[200..] {
+        linear.push(s); // pushes after the index keep it current
+        indexed.push(s);
+    }
+    for _ in 0..3000 {
+        let p = [rng.random_range(-60.0..160.0), rng.random_range(-60.0..160.0), rng.random_range(0.0..25.0)];
+        for cap in [0.5, 3.0, 20.0, f64::INFINITY] {
+            assert_eq!(linear.clearance(p, cap), indexed.clearance(p, cap), "{p:?} cap {cap}");
+        }
+        let (mut a, mut b) = (vec![], vec![]);
+        linear.for_each_within(p, 5.0, |s| a.push((s.clearance, s.normal)));
+        indexed.for_each_within(p, 5.0, |s| b.push((s.clearance, s.normal)));
+        let key = |v: &mut Vec<(f64, P3)>| v.sort_by(|x, y| x.partial_cmp(y).unwrap());
+        key(&mut a);
+        key(&mut b);
+        assert_eq!(a, b, "{p:?}");
+    }
+    let p = [499.0, -300.0, 3.0];
+    assert!((indexed.clearance(p, 10.0) - (-1.0 - 0.7)).abs() < 1e-12);
+}

@@ -67,6 +67,10 @@ pub struct Sample {
 /// boxes for a cheap range test, and optionally a grid world's [`DistanceField`]
 /// (a MovingAI map), which acts as one obstacle: its interpolated distance and gradient
 /// at `p`, so a step costs O(1) in the number of blocked cells.
+///
+/// Sets of many shapes ([`ObstacleSet::from_world`] with 32 or more, or after
+/// [`ObstacleSet::build_index`]) keep a uniform x-y bucket grid of the bounding boxes,
+/// so a query only visits the shapes near `p`.
 #[derive(Debug, Clone)]
 pub struct ObstacleSet<'a> {
     dim: usize,
@@ -75,12 +79,93 @@ pub struct ObstacleSet<'a> {
     /// Per shape, its bounding box over the first `dim` axes.
     boxes: Vec<(P3, P3)>,
     field: Option<&'a DistanceField>,
+    buckets: Option<Buckets>,
+}
+
+/// A uniform x-y grid of shape indices by bounding box (cells clamped at the border, so
+/// a shape outside the grid's extent lands in a border cell and is still found).
+#[derive(Debug, Clone)]
+struct Buckets {
+    origin: [f64; 2],
+    cell: f64,
+    n: [usize; 2],
+    cells: Vec<Vec<u32>>,
+}
+
+impl Buckets {
+    fn build(boxes: &[(P3, P3)]) -> Option<Self> {
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        for (a, b) in boxes {
+            for k in 0..2 {
+                lo[k] = lo[k].min(a[k]);
+                hi[k] = hi[k].max(b[k]);
+            }
+        }
+        if !(lo[0].is_finite() && lo[1].is_finite() && hi[0].is_finite() && hi[1].is_finite()) {
+            return None;
+        }
+        let ext = [(hi[0] - lo[0]).max(1e-6), (hi[1] - lo[1]).max(1e-6)];
+        // About one shape per cell; at most 1024 cells a side.
+        let cell = (ext[0] * ext[1] / boxes.len() as f64).sqrt().max(ext[0].max(ext[1]) / 1024.0);
+        let n = [((ext[0] / cell).ceil() as usize).clamp(1, 1024), ((ext[1] / cell).ceil() as usize).clamp(1, 1024)];
+        let mut b = Buckets { origin: lo, cell, n, cells: vec![Vec::new(); n[0] * n[1]] };
+        for (i, (lo, hi)) in boxes.iter().enumerate() {
+            b.insert(i, *lo, *hi);
+        }
+        Some(b)
+    }
+
+    #[inline]
+    fn cell_of(&self, x: f64, k: usize) -> usize {
+        let f = ((x - self.origin[k]) / self.cell).floor();
+        if f > 0.0 {
+            (f as usize).min(self.n[k] - 1)
+        } else {
+            0
+        }
+    }
+
+    fn insert(&mut self, i: usize, lo: P3, hi: P3) {
+        for cy in self.cell_of(lo[1], 1)..=self.cell_of(hi[1], 1) {
+            for cx in self.cell_of(lo[0], 0)..=self.cell_of(hi[0], 0) {
+                self.cells[cx + self.n[0] * cy].push(i as u32);
+            }
+        }
+    }
+
+    /// Calls `f` once with every shape whose box meets the x-y box `[qlo, qhi]`; false
+    /// (and nothing called) when the query covers more cells than there are shapes.
+    #[inline]
+    fn query(&self, boxes: &[(P3, P3)], qlo: [f64; 2], qhi: [f64; 2], f: &mut impl FnMut(usize)) -> bool {
+        let (x0, x1) = (self.cell_of(qlo[0], 0), self.cell_of(qhi[0], 0));
+        let (y0, y1) = (self.cell_of(qlo[1], 1), self.cell_of(qhi[1], 1));
+        if (x1 - x0 + 1) * (y1 - y0 + 1) > boxes.len() {
+            return false;
+        }
+        for cy in y0..=y1 {
+            for cx in x0..=x1 {
+                for &i in &self.cells[cx + self.n[0] * cy] {
+                    let (lo, hi) = boxes[i as usize];
+                    if lo[0] > qhi[0] || hi[0] < qlo[0] || lo[1] > qhi[1] || hi[1] < qlo[1] {
+                        continue;
+                    }
+                    // Report a shape once: from the cell of the overlap's lower corner.
+                    if self.cell_of(lo[0].max(qlo[0]), 0) != cx || self.cell_of(lo[1].max(qlo[1]), 1) != cy {
+                        continue;
+                    }
+                    f(i as usize);
+                }
+            }
+        }
+        true
+    }
 }
 
 impl<'a> ObstacleSet<'a> {
     /// No obstacle known.
     pub fn empty(dim: usize, inflation: f64) -> Self {
-        ObstacleSet { dim, inflation, shapes: Vec::new(), boxes: Vec::new(), field: None }
+        ObstacleSet { dim, inflation, shapes: Vec::new(), boxes: Vec::new(), field: None, buckets: None }
     }
 
     /// Every obstacle of `world` (the known-environment case): its shapes and, for a grid
@@ -89,6 +174,9 @@ impl<'a> ObstacleSet<'a> {
         let mut s = Self::empty(world.dim, inflation);
         for o in &world.obstacles {
             s.push(o);
+        }
+        if s.len() >= 32 {
+            s.build_index();
         }
         if let Some(m) = &world.map {
             s.set_field(Some(m.distance_field()));
@@ -119,6 +207,30 @@ impl<'a> ObstacleSet<'a> {
         let (lo, hi) = shape.aabb();
         self.shapes.push(shape);
         self.boxes.push((lo, hi));
+        if let Some(b) = &mut self.buckets {
+            b.insert(self.shapes.len() - 1, lo, hi);
+        }
+    }
+
+    /// Builds (or rebuilds) the bucket grid over the shapes known now; later
+    /// [`ObstacleSet::push`]es keep it up to date.
+    pub fn build_index(&mut self) {
+        self.buckets = Buckets::build(&self.boxes);
+    }
+
+    /// Calls `f` with (a superset of) the shapes whose box is within `reach` of `p`.
+    #[inline]
+    fn candidates(&self, p: P3, reach: f64, mut f: impl FnMut(usize)) {
+        if let Some(b) = &self.buckets {
+            if reach.is_finite()
+                && b.query(&self.boxes, [p[0] - reach, p[1] - reach], [p[0] + reach, p[1] + reach], &mut f)
+            {
+                return;
+            }
+        }
+        for i in 0..self.shapes.len() {
+            f(i);
+        }
     }
 
     /// How many obstacles are known.
@@ -156,16 +268,16 @@ impl<'a> ObstacleSet<'a> {
     #[inline]
     pub fn for_each_within(&self, p: P3, range: f64, mut f: impl FnMut(Sample)) {
         let reach = range + self.inflation;
-        for (i, s) in self.shapes.iter().enumerate() {
+        self.candidates(p, reach, |i| {
             if self.box_distance(i, p) > reach {
-                continue;
+                return;
             }
-            let (d, n) = s.signed_distance(p, self.dim);
+            let (d, n) = self.shapes[i].signed_distance(p, self.dim);
             let c = d - self.inflation;
             if c <= range {
                 f(Sample { clearance: c, normal: n });
             }
-        }
+        });
         if let Some(field) = self.field {
             let (d, grad) = field.sample(p);
             let c = d - self.inflation;
@@ -181,13 +293,12 @@ impl<'a> ObstacleSet<'a> {
     #[inline]
     pub fn clearance(&self, p: P3, cap: f64) -> f64 {
         let mut best = cap;
-        let reach_base = self.inflation;
-        for (i, s) in self.shapes.iter().enumerate() {
-            if self.box_distance(i, p) - reach_base >= best {
-                continue;
+        self.candidates(p, cap + self.inflation, |i| {
+            if self.box_distance(i, p) - self.inflation >= best {
+                return;
             }
-            best = best.min(s.signed_distance(p, self.dim).0 - self.inflation);
-        }
+            best = best.min(self.shapes[i].signed_distance(p, self.dim).0 - self.inflation);
+        });
         if let Some(field) = self.field {
             best = best.min(field.sample(p).0 - self.inflation);
         }
