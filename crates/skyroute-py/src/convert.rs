@@ -1,7 +1,7 @@
 //! Conversions at the edge: JSON values to Python objects, Python values to planner
 //! parameters, paths and occupancy grids to and from numpy arrays (one copy each way).
 
-use numpy::ndarray::{Array2, ArrayViewD, ShapeBuilder};
+use numpy::ndarray::{Array2, ShapeBuilder};
 use numpy::prelude::*;
 use numpy::{PyArrayDyn, PyUntypedArray};
 use pyo3::exceptions::PyTypeError;
@@ -116,19 +116,14 @@ pub fn occupancy_grid(field: &str, obj: &Bound<'_, PyAny>) -> skyroute_core::Res
     let mut size = [1usize; 3];
     size[..ndim].copy_from_slice(arr.shape());
     let mut g = Grid::new(ndim, size, [0.0; 3], 1.0);
-    let fill = |g: &mut Grid, view: ArrayViewD<'_, bool>| {
-        for (ix, &b) in view.indexed_iter() {
-            let c = [ix[0], ix[1], if ndim == 3 { ix[2] } else { 0 }];
-            let i = g.index(c);
-            g.blocked[i] = b;
-        }
-    };
+    // The grid's flat order is x fastest (x + nx * (y + ny * z)): the logical order of the
+    // array with its axes reversed, whatever the array's own memory layout. One pass.
     if let Ok(a) = arr.cast::<PyArrayDyn<bool>>() {
         let ro = a.try_readonly().map_err(|e| shape_err(expected, e.to_string()))?;
-        fill(&mut g, ro.as_array());
+        g.blocked = ro.as_array().reversed_axes().iter().copied().collect();
     } else if let Ok(a) = arr.cast::<PyArrayDyn<u8>>() {
         let ro = a.try_readonly().map_err(|e| shape_err(expected, e.to_string()))?;
-        fill(&mut g, ro.as_array().mapv(|v| v != 0).view());
+        g.blocked = ro.as_array().reversed_axes().iter().map(|&v| v != 0).collect();
     } else {
         return Err(shape_err(expected, format!("a {ndim}D array of {dtype}")));
     }
