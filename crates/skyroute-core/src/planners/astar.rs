@@ -2,8 +2,11 @@
 //! the Heuristic Determination of Minimum Cost Paths", 1968).
 //!
 //! The world is rasterised at `world.resolution` with every obstacle inflated by the
-//! UAV's `radius + margin` ([`Grid::rasterise`]); start and goal snap to their nearest
-//! nodes; the search ([`crate::astar`]) runs 8-connected in 2D, 26-connected in 3D, with
+//! UAV's `radius + margin` plus half a cell diagonal
+//! ([`super::gridplan::certified_inflation`]: every edge between free nodes then keeps the
+//! inflation, so the path never touches an obstacle between its nodes), nodes outside
+//! the altitude band blocked; start and goal connect to their nearest free nodes with a
+//! clear straight segment; the search ([`crate::astar`]) runs 8-connected in 2D, 26-connected in 3D, with
 //! the mission's edge cost `w_fuel * fuel + w_threat * exposure` ([`MissionCost`]) and the
 //! octile heuristic scaled by the least fuel per metre (admissible). The path is the node
 //! chain with the exact start and goal added at its ends.
@@ -39,6 +42,8 @@
 //! assert!(plan.length > 38.0);   // over the wall's free end, not through it
 //! ```
 
+use super::apf::ObstacleSet;
+use super::gridplan::{block_outside_band, certified_inflation, connect_node};
 use crate::astar::{GridCost, GridMap, GridSearch, GridSearchOptions, MissionCost, SearchStatus};
 use crate::error::{Error, Result};
 use crate::geom::{polyline_length, P3};
@@ -77,34 +82,25 @@ impl AstarParams {
     }
 }
 
-/// Snaps a mission endpoint to its grid node; an error names the field when the node is
-/// outside the grid or blocked (inside an inflated obstacle at this resolution).
-fn snap(grid: &Grid, field: &str, p: P3, inflation: f64) -> Result<[usize; 3]> {
-    let shown = &p[..grid.dim];
-    let c = grid.node_of(p).ok_or_else(|| Error::endpoint(field, shown, "is outside the planning grid"))?;
-    if grid.blocked[grid.index(c)] {
-        return Err(Error::endpoint(
-            field,
-            shown,
-            format!(
-                "snaps to grid node {:?} at {:?}, which is within the inflation {inflation} m of an obstacle \
-                 (resolution {} m)",
-                &c[..grid.dim],
-                &grid.point(c)[..grid.dim],
-                grid.resolution
-            ),
-        ));
-    }
-    Ok(c)
-}
-
 /// Plans `scn` with grid A*.
 pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
     let params = AstarParams::from_config(cfg)?;
     let inflation = scn.uav.inflation();
-    let grid = Grid::rasterise(&scn.world, inflation)?;
-    let s = snap(&grid, "mission.start", scn.start, inflation)?;
-    let g = snap(&grid, "mission.goal", scn.goal, inflation)?;
+    let grid_inflation = certified_inflation(inflation, scn.world.resolution, scn.world.dim);
+    let mut grid = Grid::rasterise(&scn.world, grid_inflation)?;
+    block_outside_band(&mut grid, scn);
+    let obstacles = ObstacleSet::from_world(&scn.world, inflation)?;
+    let (Some(s), Some(g)) = (connect_node(&grid, &obstacles, scn.start), connect_node(&grid, &obstacles, scn.goal))
+    else {
+        let mut plan = Plan::new("astar", scn.world.dim, Status::Infeasible);
+        let mut e = Event::new(0, "no_path");
+        e.detail = Some(format!(
+            "no free node of the {:?} grid (inflated by {grid_inflation:.3} m) connects to the start or the goal",
+            &grid.size[..grid.dim]
+        ));
+        plan.events.push(e);
+        return Ok(plan);
+    };
     let map = GridMap::new(&grid)?;
     let cost = MissionCost::new(&scn.world, scn.cost, &grid);
     let opts = GridSearchOptions {

@@ -1,0 +1,93 @@
+//! Grid helpers shared by the planners that search a rasterised world (`astar`,
+//! `hybrid`): the edge-certified inflation, incremental rasterisation of one shape, the
+//! altitude band, and connecting a continuous point to the grid.
+
+use super::apf::ObstacleSet;
+use crate::geom::{dist, P3};
+use crate::grid::Grid;
+use crate::scenario::Scenario;
+use crate::shapes::Shape;
+
+/// The inflation that makes every edge between free grid nodes safe: the world's
+/// clearance is 1-Lipschitz, so when both ends of an edge of length `L` keep clearance
+/// `inflation + L/2`, every point of the edge keeps `inflation`. The longest edge is the
+/// cell diagonal `resolution * sqrt(dim)`, so nodes are blocked within
+/// `inflation + resolution * sqrt(dim) / 2` of an obstacle. A path on such a grid never
+/// touches the inflated obstacles between its nodes, at the price of closing gaps
+/// narrower than about one cell more than the plain inflation would.
+pub fn certified_inflation(inflation: f64, resolution: f64, dim: usize) -> f64 {
+    inflation + 0.5 * resolution * (dim as f64).sqrt()
+}
+
+/// Blocks every node of `grid` within `inflation` of `shape` (its bounding box of nodes
+/// only); returns how many nodes it newly blocked.
+pub fn block_shape(grid: &mut Grid, shape: &Shape, inflation: f64) -> usize {
+    let (lo, hi) = shape.aabb();
+    let pad = inflation + 1e-9 * grid.resolution;
+    let lo = [lo[0] - pad, lo[1] - pad, lo[2] - pad];
+    let hi = [hi[0] + pad, hi[1] + pad, hi[2] + pad];
+    let Some((a, b)) = grid.node_range(lo, hi) else { return 0 };
+    let mut n = 0;
+    for z in a[2]..=b[2] {
+        for y in a[1]..=b[1] {
+            let row = grid.index([0, y, z]);
+            for x in a[0]..=b[0] {
+                if !grid.blocked[row + x] && shape.signed_distance(grid.point([x, y, z]), grid.dim).0 < inflation {
+                    grid.blocked[row + x] = true;
+                    n += 1;
+                }
+            }
+        }
+    }
+    n
+}
+
+/// Blocks the nodes outside the altitude band (3D): below `terrain + h_min`, above
+/// `h_max`. Planners never leave the band.
+pub fn block_outside_band(grid: &mut Grid, scn: &Scenario) {
+    if grid.dim != 3
+        || (scn.constraints.h_min.is_none() && scn.constraints.h_max.is_none() && scn.world.terrain.is_none())
+    {
+        return;
+    }
+    for i in 0..grid.len() {
+        if !grid.blocked[i] && !scn.altitude_ok(grid.point(grid.coord(i))) {
+            grid.blocked[i] = true;
+        }
+    }
+}
+
+/// The free node nearest to `p` whose straight connection to `p` is clear of `obs`
+/// (searched in growing rings up to 3 cells).
+pub fn connect_node(grid: &Grid, obs: &ObstacleSet, p: P3) -> Option<[usize; 3]> {
+    let r = grid.resolution;
+    let mut best: Option<(f64, [usize; 3])> = None;
+    for ring in 1..=3usize {
+        let h = ring as f64 * r;
+        let Some((a, b)) = grid.node_range([p[0] - h, p[1] - h, p[2] - h], [p[0] + h, p[1] + h, p[2] + h]) else {
+            return None;
+        };
+        for z in a[2]..=b[2] {
+            for y in a[1]..=b[1] {
+                for x in a[0]..=b[0] {
+                    let c = [x, y, z];
+                    if grid.blocked[grid.index(c)] {
+                        continue;
+                    }
+                    let q = grid.point(c);
+                    let d = dist(p, q);
+                    if best.is_some_and(|(bd, _)| bd <= d) {
+                        continue;
+                    }
+                    if d < 1e-12 || obs.segment_clear(p, q) {
+                        best = Some((d, c));
+                    }
+                }
+            }
+        }
+        if best.is_some() {
+            return best.map(|(_, c)| c);
+        }
+    }
+    None
+}
