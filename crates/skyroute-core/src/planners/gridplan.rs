@@ -64,9 +64,7 @@ pub fn connect_node(grid: &Grid, obs: &ObstacleSet, p: P3) -> Option<[usize; 3]>
     let mut best: Option<(f64, [usize; 3])> = None;
     for ring in 1..=3usize {
         let h = ring as f64 * r;
-        let Some((a, b)) = grid.node_range([p[0] - h, p[1] - h, p[2] - h], [p[0] + h, p[1] + h, p[2] + h]) else {
-            return None;
-        };
+        let (a, b) = grid.node_range([p[0] - h, p[1] - h, p[2] - h], [p[0] + h, p[1] + h, p[2] + h])?;
         for z in a[2]..=b[2] {
             for y in a[1]..=b[1] {
                 for x in a[0]..=b[0] {
