@@ -1,7 +1,7 @@
 //! Conversions at the edge: JSON values to Python objects, Python values to planner
 //! parameters, paths and occupancy grids to and from numpy arrays (one copy each way).
 
-use numpy::ndarray::{Array2, ShapeBuilder};
+use numpy::ndarray::{Array2, ArrayViewD, Ix2, Ix3, ShapeBuilder};
 use numpy::prelude::*;
 use numpy::{PyArrayDyn, PyUntypedArray};
 use pyo3::exceptions::PyTypeError;
@@ -95,6 +95,17 @@ pub fn occupancy_array<'py>(py: Python<'py>, g: &Grid) -> Bound<'py, PyAny> {
     arr.into_pyarray(py).into_any()
 }
 
+/// The cells of a 2D/3D array indexed `[x, y(, z)]` in the grid's flat order, x fastest
+/// (`x + nx * (y + ny * z)`): the logical order of the array with its axes reversed,
+/// whatever its memory layout (fixed-dimension views keep the strided walk cheap).
+fn grid_order<T: Copy>(view: ArrayViewD<'_, T>, blocked: impl Fn(T) -> bool) -> Vec<bool> {
+    match view.ndim() {
+        2 => view.into_dimensionality::<Ix2>().map(|v| v.reversed_axes().iter().map(|&c| blocked(c)).collect()),
+        _ => view.into_dimensionality::<Ix3>().map(|v| v.reversed_axes().iter().map(|&c| blocked(c)).collect()),
+    }
+    .expect("the caller checked ndim")
+}
+
 /// Reads an occupancy argument: a 2D or 3D numpy array of bool or uint8 (non-zero =
 /// blocked), indexed `[x, y]` or `[x, y, z]`. Anything else is [`Error::Shape`] naming
 /// the argument.
@@ -116,14 +127,12 @@ pub fn occupancy_grid(field: &str, obj: &Bound<'_, PyAny>) -> skyroute_core::Res
     let mut size = [1usize; 3];
     size[..ndim].copy_from_slice(arr.shape());
     let mut g = Grid::new(ndim, size, [0.0; 3], 1.0);
-    // The grid's flat order is x fastest (x + nx * (y + ny * z)): the logical order of the
-    // array with its axes reversed, whatever the array's own memory layout. One pass.
     if let Ok(a) = arr.cast::<PyArrayDyn<bool>>() {
         let ro = a.try_readonly().map_err(|e| shape_err(expected, e.to_string()))?;
-        g.blocked = ro.as_array().reversed_axes().iter().copied().collect();
+        g.blocked = grid_order(ro.as_array(), |v| v);
     } else if let Ok(a) = arr.cast::<PyArrayDyn<u8>>() {
         let ro = a.try_readonly().map_err(|e| shape_err(expected, e.to_string()))?;
-        g.blocked = ro.as_array().reversed_axes().iter().map(|&v| v != 0).collect();
+        g.blocked = grid_order(ro.as_array(), |v| v != 0);
     } else {
         return Err(shape_err(expected, format!("a {ndim}D array of {dtype}")));
     }
