@@ -49,7 +49,8 @@ pub struct ClassicParams {
     pub eta: f64,
     /// `d_star` (m): beyond it the attraction is conic (constant magnitude `k d_star`),
     /// so the balance with the repulsion is the same all over the 120 m map instead of
-    /// 100 times weaker at the start than near the goal. Default 10 m.
+    /// 100 times weaker at the start than near the goal. Default 10 m; a value above the
+    /// map's diagonal gives Khatib's purely quadratic attraction.
     pub d_star: f64,
 }
 
