@@ -96,11 +96,15 @@ pub struct Event {
     pub position: Option<P3>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub detail: Option<String>,
+    /// Obstacle indices (into the scenario's obstacles) the event is about: the one just
+    /// sensed, or every obstacle known at a replan or an escape (the flight record).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub obstacles: Option<Vec<usize>>,
 }
 
 impl Event {
     pub fn new(step: u64, kind: &str) -> Self {
-        Event { step, kind: kind.into(), criterion: None, position: None, detail: None }
+        Event { step, kind: kind.into(), criterion: None, position: None, detail: None, obstacles: None }
     }
 }
 

@@ -139,6 +139,10 @@ fn a_newly_sensed_obstacle_on_the_astar_path_triggers_a_replan() {
     let p = planners::plan(&scn, &scn.planner).unwrap();
     assert_eq!(p.status, Status::Exact, "{:?}", p.events);
     assert!(p.stats.replans >= 1, "{:?}", p.events.iter().map(|e| &e.kind).collect::<Vec<_>>());
+    // The flight record: each replan lists the obstacles known then; the last one knows
+    // the wall (3).
+    let replan = p.events.iter().rev().find(|e| e.kind == "replan").unwrap();
+    assert!(replan.obstacles.as_ref().is_some_and(|o| o.contains(&3)), "{replan:?}");
     assert!(clearance(&scn, &p.path.points) >= -1e-9);
 }
 

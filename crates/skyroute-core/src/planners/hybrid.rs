@@ -231,6 +231,7 @@ impl<'a> Flight<'a> {
             let mut e = Event::new(self.plan.stats.steps, "sensed_obstacle");
             e.position = Some(at);
             e.detail = Some(format!("world.obstacles[{i}] ({})", s.kind()));
+            e.obstacles = Some(vec![i]);
             self.plan.events.push(e);
         }
         true
@@ -265,6 +266,9 @@ impl<'a> Flight<'a> {
         let mut e = Event::new(self.plan.stats.steps, kind);
         e.position = Some(at);
         e.detail = detail;
+        if let (Some((known, _)), "replan" | "escape_started") = (&self.sensed, kind) {
+            e.obstacles = Some(known.order.clone());
+        }
         self.plan.events.push(e);
     }
 

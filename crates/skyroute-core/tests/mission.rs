@@ -1,0 +1,185 @@
+//! The mission model (mission.md): route cost on every plan, the threat weight, and each
+//! flight constraint in a satisfying and a violating case with hand-computed numbers.
+
+use skyroute_core::plan::Status;
+use skyroute_core::planners;
+use skyroute_core::scenario::{PlannerConfig, Scenario};
+
+fn scn(extra: &str) -> Scenario {
+    Scenario::from_toml_str(
+        &format!(
+            r#"
+            [world]
+            bounds = [[0, 100], [0, 40]]
+            [mission]
+            start = [0, 20]
+            goal = [100, 20]
+            {extra}
+            "#
+        ),
+        None,
+    )
+    .unwrap()
+}
+
+fn plan(s: &Scenario) -> skyroute_core::plan::Plan {
+    planners::plan(s, &PlannerConfig::named("astar")).unwrap()
+}
+
+fn check<'a>(p: &'a skyroute_core::plan::Plan, name: &str) -> &'a skyroute_core::plan::ConstraintCheck {
+    p.constraints.iter().find(|c| c.name == name).unwrap_or_else(|| panic!("no {name} in {:?}", p.constraints))
+}
+
+#[test]
+fn a_straight_flight_has_the_hand_computed_cost() {
+    // 100 m straight, no threats: C_t = 0, C_o = 100, C = 0.5 * 100 = 50, F = 1 / 50.
+    let p = plan(&scn(""));
+    assert_eq!(p.status, Status::Exact);
+    assert!((p.length - 100.0).abs() < 1e-9);
+    assert_eq!(p.cost.threat, 0.0);
+    assert!((p.cost.fuel - 100.0).abs() < 1e-9);
+    assert!((p.cost.total - 50.0).abs() < 1e-9);
+    assert!((p.cost.objective - 0.02).abs() < 1e-12);
+}
+
+#[test]
+fn raising_w_threat_lowers_exposure_and_lengthens_the_route() {
+    let threat = r#"
+        [[world.threats]]
+        kind = "radar"
+        center = [50, 20]
+        radius = 15
+        intensity = 1.0
+    "#;
+    let low = plan(&scn(&format!("{threat}\n[cost]\nw_threat = 0.05\nw_fuel = 0.95\n")));
+    let high = plan(&scn(&format!("{threat}\n[cost]\nw_threat = 0.9\nw_fuel = 0.1\n")));
+    assert_eq!(low.status, Status::Exact);
+    assert_eq!(high.status, Status::Exact);
+    assert!(high.cost.threat < 0.5 * low.cost.threat, "exposure {} vs {}", high.cost.threat, low.cost.threat);
+    assert!(high.length > low.length + 5.0, "length {} vs {}", high.length, low.length);
+    // Straight through the radar, the exposure is the line integral of
+    // 1 / (1 + (d / 7.5)^4) over d in [-15, 15]: about 2 * 7.5 * 1.0668 = 16.0.
+    assert!(low.cost.threat > 10.0 && low.cost.threat < 16.5, "{}", low.cost.threat);
+}
+
+#[test]
+fn range_and_fuel_fail_the_plan_but_keep_the_path() {
+    let ok = plan(&scn("[constraints]\nmax_length = 100.5\nmax_fuel = 101\n"));
+    assert_eq!(ok.status, Status::Exact);
+    assert!(check(&ok, "max_length").ok && check(&ok, "max_fuel").ok);
+    let bad = plan(&scn("[constraints]\nmax_length = 99\n"));
+    assert_eq!(bad.status, Status::ConstraintViolated);
+    let c = check(&bad, "max_length");
+    assert!(!c.ok && (c.value - 100.0).abs() < 1e-9 && c.limit == 99.0);
+    assert!(!bad.path.points.is_empty());
+    let bad = plan(&scn("[constraints]\nmax_fuel = 80\n"));
+    assert_eq!(bad.status, Status::ConstraintViolated);
+    assert!(!check(&bad, "max_fuel").ok);
+}
+
+#[test]
+fn exposure_limit() {
+    let threat = "[[world.threats]]\nkind = \"sam\"\ncenter = [50, 20]\nradius = 8\nintensity = 2.0\n";
+    // Straight through a SAM ring: density 2 * clamp((8 - d) / 2, 0, 1), integral over the
+    // chord = 2 * (2 * 6 + 2 * 1) = 28 (plateau of 12 m, two ramps of 2 m at half).
+    let p = plan(&scn(&format!("{threat}\n[cost]\nw_threat = 0.0\nw_fuel = 1.0\n[constraints]\nmax_exposure = 30\n")));
+    assert!((p.cost.threat - 28.0).abs() < 0.05, "{}", p.cost.threat);
+    assert!(check(&p, "max_exposure").ok);
+    let p = plan(&scn(&format!("{threat}\n[cost]\nw_threat = 0.0\nw_fuel = 1.0\n[constraints]\nmax_exposure = 20\n")));
+    assert_eq!(p.status, Status::ConstraintViolated);
+}
+
+#[test]
+fn speed_and_acceleration_come_from_the_time_parameterisation() {
+    // 100 m at a_max 3, v_max 10: accelerate 16.7 m, cruise 66.7 m, brake 16.7 m:
+    // 10/3 + 66.67/10 + 10/3 = 13.33 s.
+    let p = plan(&scn(""));
+    let t = p.timing.as_ref().unwrap();
+    assert!((t.flight_time_s - (20.0 / 3.0 + (100.0 - 100.0 / 3.0) / 10.0)).abs() < 1e-9);
+    assert!(check(&p, "v_max").ok && check(&p, "a_max").ok);
+    assert_eq!(check(&p, "v_max").value, 10.0);
+    // A fixed-wing that must keep 12 m/s cannot on a 10 m/s airframe: v_min fails (reported).
+    let p = plan(&scn("[uav]\nv_min = 12\nv_max = 15\na_max = 0.5\n"));
+    let c = check(&p, "v_min");
+    // Peak of a 100 m leg at 0.5 m/s^2 from and to rest: sqrt(0.5 * 100) = 7.07 < 12.
+    assert!(!c.ok && (c.value - 50f64.sqrt()).abs() < 1e-9, "{c:?}");
+}
+
+#[test]
+fn minimum_leg_is_enforced_by_waypoint_extraction() {
+    let wall = "[[world.obstacles]]\nkind = \"box\"\nmin = [40, 0]\nmax = [42, 30]\n";
+    let p = plan(&scn(&format!("{wall}\n[constraints]\nmin_segment = 5\n")));
+    assert_eq!(p.status, Status::Exact);
+    let c = check(&p, "min_segment");
+    assert!(c.ok, "{c:?} waypoints {:?}", p.waypoints.points);
+    for w in p.waypoints.points.windows(2) {
+        let l = ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt();
+        assert!(l >= 5.0 - 1e-9, "leg {l}");
+    }
+    // A 200 m minimum leg cannot be met on a 100 m route round a wall: reported.
+    let p = plan(&scn(&format!("{wall}\n[constraints]\nmin_segment = 200\n")));
+    assert!(!check(&p, "min_segment").ok);
+}
+
+#[test]
+fn turn_angle_is_reported_and_smoothing_keeps_it() {
+    let wall = "[[world.obstacles]]\nkind = \"box\"\nmin = [40, 0]\nmax = [42, 30]\n";
+    let p = plan(&scn(&format!("{wall}\n[constraints]\nmax_turn_deg = 20\n")));
+    // The grid path turns by 45 degrees at its corners.
+    let c = check(&p, "max_turn_deg");
+    assert!(!c.ok && (c.value - 45.0).abs() < 1e-6, "{c:?}");
+    let mut cfg = PlannerConfig::named("astar");
+    cfg.params.insert("smooth".into(), skyroute_core::params::ParamValue::Bool(true));
+    let s = scn(&format!("{wall}\n[constraints]\nmax_turn_deg = 20\n"));
+    let p = planners::plan(&s, &cfg).unwrap();
+    assert!(check(&p, "max_turn_deg").ok, "{:?}", check(&p, "max_turn_deg"));
+    assert!(p.source.iter().all(|s| *s == skyroute_core::plan::Source::Smooth));
+    assert!(skyroute_core::smooth::path_free(&s.world, &p.path.points, s.uav.inflation()));
+}
+
+#[test]
+fn entry_direction_plans_an_approach_leg() {
+    // Arrive heading east (90 deg) through a 10 m approach leg.
+    let p = plan(&scn("[constraints]\nentry_heading_deg = 90\nentry_tolerance_deg = 5\nentry_length = 10\n"));
+    assert_eq!(p.status, Status::Exact);
+    let c = check(&p, "entry_tolerance_deg");
+    assert!(c.ok && c.value < 1e-6, "{c:?}");
+    assert_eq!(p.source.last(), Some(&skyroute_core::plan::Source::Approach));
+    // Arriving heading north (0 deg) at a goal 5 m under the top wall... fine; but an
+    // approach point outside the world is infeasible, with the reason.
+    let p = plan(&scn("[constraints]\nentry_heading_deg = 270\nentry_length = 10\n"));
+    assert_eq!(p.status, Status::Infeasible);
+    assert!(p.events.iter().any(|e| e.detail.as_deref().is_some_and(|d| d.contains("entry cone"))));
+}
+
+#[test]
+fn altitude_band_is_never_left() {
+    let s = Scenario::from_toml_str(
+        r#"
+        [world]
+        bounds = [[0, 40], [0, 40], [0, 30]]
+        [[world.obstacles]]
+        kind = "box"
+        min = [18, 0, 0]
+        max = [22, 40, 12]
+        [mission]
+        start = [2, 20, 5]
+        goal = [38, 20, 5]
+        [constraints]
+        h_min = 3
+        h_max = 15
+        "#,
+        None,
+    )
+    .unwrap();
+    let p = plan(&s);
+    assert_eq!(p.status, Status::Exact);
+    assert!(check(&p, "h_min").ok && check(&p, "h_max").ok, "{:?}", p.constraints);
+    assert!(p.path.points.iter().all(|q| q[2] >= 3.0 - 1e-9 && q[2] <= 15.0 + 1e-9));
+    // Over the 12 m wall with 1 m inflation and a certified grid: the highest point is 14.
+    assert!(check(&p, "h_max").value >= 13.0);
+    // A band too low to clear the wall: no path.
+    let mut low = s.clone();
+    low.constraints.h_max = Some(11.0);
+    assert_eq!(plan(&low).status, Status::Infeasible);
+}
