@@ -281,6 +281,22 @@ def test_unknown_or_bad_parameter(scenario_2d: skyroute.Scenario) -> None:
     assert e.value.field == "planner.params.corner_cutting"
 
 
+def test_negative_budgets_and_seeds(scenario_2d: skyroute.Scenario) -> None:
+    with pytest.raises(skyroute.InvalidValueError) as e:
+        skyroute.plan(scenario_2d, max_steps=-1)
+    assert (e.value.field, e.value.value) == ("planner.max_steps", "-1")
+    with pytest.raises(skyroute.InvalidValueError) as e:
+        skyroute.plan(scenario_2d, max_expansions=-5)
+    assert e.value.field == "planner.max_expansions"
+    with pytest.raises(skyroute.InvalidValueError) as e:
+        skyroute.astar(np.zeros((4, 4), bool), (0, 0), (3, 3), max_expansions=-1)
+    assert e.value.field == "max_expansions"
+    paper = skyroute.load_scenario(skyroute.scenario_path("paper-2d"))
+    with pytest.raises(skyroute.InvalidValueError) as e:
+        paper.reseed(-3)
+    assert e.value.field == "world.random.seed"
+
+
 def test_reseed_without_generator(scenario_2d: skyroute.Scenario) -> None:
     with pytest.raises(skyroute.InvalidValueError) as e:
         scenario_2d.reseed(3)

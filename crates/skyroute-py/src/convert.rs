@@ -139,6 +139,11 @@ pub fn occupancy_grid(field: &str, obj: &Bound<'_, PyAny>) -> skyroute_core::Res
     Ok(g)
 }
 
+/// A count argument (a budget, a seed) that must not be negative.
+pub fn count(field: &str, v: Option<i64>) -> skyroute_core::Result<Option<u64>> {
+    v.map(|x| u64::try_from(x).map_err(|_| Error::invalid(field, x, "must be >= 0"))).transpose()
+}
+
 /// A cell index argument (`start`, `goal`) of a grid with `dim` axes.
 pub fn cell(field: &str, obj: &Bound<'_, PyAny>, dim: usize) -> skyroute_core::Result<[usize; 3]> {
     let v: Vec<i64> = obj.extract().map_err(|_| Error::Shape {

@@ -56,10 +56,13 @@ fn plan<'py>(
     scenario: &PyScenario,
     planner: Option<String>,
     params: Option<&Bound<'py, PyDict>>,
-    max_steps: Option<u64>,
-    max_expansions: Option<u64>,
+    max_steps: Option<i64>,
+    max_expansions: Option<i64>,
     deadline_s: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let to_py = |e| errors::to_py(py, e);
+    let max_steps = convert::count("planner.max_steps", max_steps).map_err(to_py)?;
+    let max_expansions = convert::count("planner.max_expansions", max_expansions).map_err(to_py)?;
     let scn = scenario.inner.clone();
     let mut cfg = match planner {
         Some(name) if name != scn.planner.name => PlannerConfig {
@@ -71,7 +74,7 @@ fn plan<'py>(
         _ => scn.planner.clone(),
     };
     if let Some(p) = params {
-        let given = params_from(p).map_err(|e| errors::to_py(py, e))?;
+        let given = params_from(p).map_err(to_py)?;
         cfg.params.extend(given);
     }
     cfg.max_steps = max_steps.or(cfg.max_steps);
@@ -136,10 +139,11 @@ fn astar<'py>(
     goal: &Bound<'py, PyAny>,
     corner_cutting: bool,
     heuristic_weight: f64,
-    max_expansions: Option<u64>,
+    max_expansions: Option<i64>,
     deadline_s: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let to_py = |e| errors::to_py(py, e);
+    let max_expansions = convert::count("max_expansions", max_expansions).map_err(to_py)?;
     let grid = convert::occupancy_grid("occupancy", occupancy).map_err(to_py)?;
     let s = convert::cell("start", start, grid.dim).map_err(to_py)?;
     let g = convert::cell("goal", goal, grid.dim).map_err(to_py)?;

@@ -145,7 +145,8 @@ impl PyScenario {
     /// >>> s.reseed(2)
     /// >>> s.obstacles != first, len(s.obstacles) == len(first)
     /// (True, True)
-    fn reseed(&mut self, py: Python<'_>, seed: u64) -> PyResult<()> {
+    fn reseed(&mut self, py: Python<'_>, seed: i64) -> PyResult<()> {
+        let seed = crate::convert::count("world.random.seed", Some(seed)).py_err(py)?.unwrap_or(0);
         self.inner.reseed(seed).py_err(py)
     }
 
