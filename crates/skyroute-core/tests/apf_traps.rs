@@ -343,3 +343,35 @@ fn x_axis_rule_reproduces_the_papers_layout() {
     assert!(p.path.points.iter().all(|q| q[1] >= 20.0 - 1e-9));
     assert!(min_clearance(&scn, &p.path.points) >= -1e-9);
 }
+
+fn successes(name: &str, planner: &str, seeds: std::ops::RangeInclusive<u64>) -> usize {
+    let mut scn = load(name);
+    seeds
+        .filter(|&s| {
+            scn.reseed(s).unwrap();
+            run(&scn, planner).status == Status::Exact
+        })
+        .count()
+}
+
+#[test]
+fn success_rates_over_seeds_of_the_paper_scenarios() {
+    // 60 seeds of each generator. The improved field beats Khatib's on the 2D circles
+    // (the rest are true minima in front of gaps between overlapping circles, where the
+    // hybrid's escape is needed); on the 3D hemispheres every planner gets through.
+    let classic = successes("paper-2d", "apf_classic", 1..=60);
+    let improved = successes("paper-2d", "apf_improved", 1..=60);
+    assert_eq!((classic, improved), (30, 41));
+    assert_eq!(successes("paper-3d", "apf3d_planes", 1..=60), 60);
+    assert_eq!(successes("paper-3d", "apf_classic", 1..=60), 60);
+}
+
+#[test]
+fn start_on_the_goal_is_exact_in_zero_steps() {
+    let mut scn = load("traps/collinear");
+    scn.goal = scn.start;
+    for planner in APF {
+        let p = run(&scn, planner);
+        assert_eq!((p.status, p.stats.steps, p.path.points.len()), (Status::Exact, 0, 1), "{planner}");
+    }
+}
