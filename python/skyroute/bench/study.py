@@ -105,7 +105,10 @@ def _with_sensor(scn: Scenario, sensor_range: float) -> Scenario:
             "obstacles": d["obstacles"],
             "threats": d["threats"],
         },
-        "uav": {**{k: v for k, v in d["uav"].items() if v is not None}, "sensor_range": sensor_range},
+        "uav": {
+            **{k: v for k, v in d["uav"].items() if v is not None},
+            "sensor_range": sensor_range,
+        },
         "mission": {"start": d["start"], "goal": d["goal"]},
     }
     return skyroute.loads_scenario(json.dumps(raw), format="json")
@@ -139,7 +142,9 @@ def summarise(records: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
         for c in CRITERIA:
             row[f"trap_{c}"] = sum(1 for r in rs if r["trap"] == c) / n
         row["length_ratio"] = (
-            statistics.fmean(r["length"] / r["astar_length"] for r in both) if both else float("nan")
+            statistics.fmean(r["length"] / r["astar_length"] for r in both)
+            if both
+            else float("nan")
         )
         row["escapes"] = statistics.fmean(r["escapes"] for r in rs)
         row["time_ms_median"] = statistics.median(times)
@@ -212,7 +217,9 @@ def format_table(rows: Sequence[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def write_outputs(rows: Sequence[dict[str, Any]], records: Sequence[dict[str, Any]], out_dir: Path) -> None:
+def write_outputs(
+    rows: Sequence[dict[str, Any]], records: Sequence[dict[str, Any]], out_dir: Path
+) -> None:
     """Writes ``study.csv`` (summary), ``study-seeds.csv`` (per seed) and ``study.json``."""
     out_dir.mkdir(parents=True, exist_ok=True)
     for name, data in (("study.csv", rows), ("study-seeds.csv", records)):
@@ -240,7 +247,8 @@ def _arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--scenario",
         action="append",
-        help="shipped scenario name or file with [world.random] (repeatable; default paper-2d and paper-3d)",
+        help="shipped scenario name, or a file with [world.random] (repeatable; "
+        "default: paper-2d and paper-3d)",
     )
     p.add_argument("--planners", default=None, help="comma-separated planners (default: all)")
     p.add_argument("--seeds", type=int, default=1000, help="seeds per scenario (default 1000)")
@@ -248,10 +256,15 @@ def _arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=int, default=2, help="local threads (default 2)")
     p.add_argument("--dask", metavar="ADDRESS", default=None, help="run on this Dask scheduler")
     p.add_argument(
-        "--unknown", type=float, metavar="RANGE", default=None,
+        "--unknown",
+        type=float,
+        metavar="RANGE",
+        default=None,
         help="unknown environment: fly with this sensor range (m)",
     )
-    p.add_argument("--out-dir", type=Path, default=Path("bench-out/study"), help="where CSV/JSON go")
+    p.add_argument(
+        "--out-dir", type=Path, default=Path("bench-out/study"), help="where CSV/JSON go"
+    )
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -266,7 +279,8 @@ def _run(args: argparse.Namespace) -> int:
     )
     print(format_table(rows))
     write_outputs(rows, records, args.out_dir)
-    print(f"\nwrote {args.out_dir / 'study.csv'}, {args.out_dir / 'study-seeds.csv'}, {args.out_dir / 'study.json'}")
+    names = ", ".join(str(args.out_dir / n) for n in ("study.csv", "study-seeds.csv", "study.json"))
+    print(f"\nwrote {names}")
     return 0
 
 
