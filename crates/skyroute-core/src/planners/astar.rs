@@ -43,7 +43,7 @@
 //! ```
 
 use super::apf::ObstacleSet;
-use super::gridplan::{block_outside_band, certified_inflation, connect_node};
+use super::gridplan::{block_outside_band, connect_node, grid_inflation};
 use crate::astar::{GridCost, GridMap, GridSearch, GridSearchOptions, MissionCost, SearchStatus};
 use crate::error::{Error, Result};
 use crate::geom::{polyline_length, P3};
@@ -86,7 +86,7 @@ impl AstarParams {
 pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
     let params = AstarParams::from_config(cfg)?;
     let inflation = scn.uav.inflation();
-    let grid_inflation = certified_inflation(inflation, scn.world.resolution, scn.world.dim);
+    let grid_inflation = grid_inflation(&scn.world, inflation, params.corner_cutting);
     let mut grid = Grid::rasterise(&scn.world, grid_inflation)?;
     block_outside_band(&mut grid, scn);
     let obstacles = ObstacleSet::from_world(&scn.world, inflation)?;

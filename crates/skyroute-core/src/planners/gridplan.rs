@@ -19,6 +19,19 @@ pub fn certified_inflation(inflation: f64, resolution: f64, dim: usize) -> f64 {
     inflation + 0.5 * resolution * (dim as f64).sqrt()
 }
 
+/// The inflation to rasterise `world` with for a search whose edges must stay clear:
+/// [`certified_inflation`], except for a pure voxel world (a MovingAI map, no analytic
+/// shapes) flown by a point UAV (`inflation == 0`) under the no-corner-cutting rule:
+/// there every edge between free nodes stays inside the free cells it spans, so the map
+/// is used as it is (and paths keep the benchmark's optimal lengths).
+pub fn grid_inflation(world: &crate::world::World, inflation: f64, corner_cutting: bool) -> f64 {
+    if world.obstacles.is_empty() && world.map.is_some() && inflation == 0.0 && !corner_cutting {
+        0.0
+    } else {
+        certified_inflation(inflation, world.resolution, world.dim)
+    }
+}
+
 /// Blocks every node of `grid` within `inflation` of `shape` (its bounding box of nodes
 /// only); returns how many nodes it newly blocked.
 pub fn block_shape(grid: &mut Grid, shape: &Shape, inflation: f64) -> usize {

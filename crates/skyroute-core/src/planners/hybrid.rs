@@ -63,7 +63,7 @@
 //! ```
 
 use super::apf::{ApfStepper, ObstacleSet, StepOutcome};
-use super::gridplan::{block_outside_band, block_shape, certified_inflation, connect_node};
+use super::gridplan::{block_outside_band, block_shape, connect_node, grid_inflation};
 use super::Deadline;
 use crate::astar::{GridCost, GridMap, GridSearch, GridSearchOptions, MissionCost, SearchStatus};
 use crate::error::{Error, Result};
@@ -362,7 +362,7 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
     let mut apf = ApfStepper::from_config_as(scn, &apf_cfg, &hp.apf)?;
     let infl = scn.uav.inflation();
     let world = &scn.world;
-    let grid_infl = certified_inflation(infl, world.resolution, world.dim);
+    let grid_infl = grid_inflation(world, infl, hp.corner_cutting);
     let truth = ObstacleSet::from_world(world, infl)?;
     let n = world.obstacles.len();
     let (known, sensed) = match scn.uav.sensor_range {
