@@ -12,12 +12,15 @@ STAMPS := $(VENV)/.stamps
 DEMO_DIR ?= skyroute-demo
 
 RUST_SOURCES := Cargo.toml Cargo.lock $(shell find crates -name '*.rs' -o -name Cargo.toml 2>/dev/null)
+# scenarios/ is the source; python/skyroute/scenarios/ is its copy shipped in the wheel
+# (maturin does not follow a symlinked folder). tests/test_scenario.py checks they agree.
+SCENARIO_FILES := $(shell find scenarios -type f 2>/dev/null)
 
-.PHONY: all install demo test lint fmt rust-lint rust-test py-lint py-test bench install-browser clean-stamps
+.PHONY: all install demo test lint fmt rust-lint rust-test py-lint py-test bench install-browser sync-scenarios clean-stamps
 
 all: test
 
-install: $(STAMPS)/develop $(STAMPS)/rust-components
+install: $(STAMPS)/develop $(STAMPS)/rust-components $(STAMPS)/scenarios
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -30,6 +33,14 @@ $(STAMPS)/rust-components:
 	@for c in rustfmt clippy; do \
 	  rustup component list --installed 2>/dev/null | grep -q "^$$c" || rustup component add $$c; \
 	done
+	@mkdir -p $(STAMPS) && touch $@
+
+sync-scenarios:
+	rm -rf python/skyroute/scenarios
+	cp -R scenarios python/skyroute/scenarios
+
+$(STAMPS)/scenarios: $(SCENARIO_FILES) | $(BIN)/python
+	$(MAKE) --no-print-directory sync-scenarios
 	@mkdir -p $(STAMPS) && touch $@
 
 # The extension, built in release mode and installed (editable) into the venv.
@@ -56,7 +67,7 @@ py-lint: $(STAMPS)/deps
 	$(BIN)/ruff format --check python tests
 	$(BIN)/mypy
 
-py-test: $(STAMPS)/develop
+py-test: $(STAMPS)/develop $(STAMPS)/scenarios
 	MPLBACKEND=Agg $(BIN)/pytest
 
 fmt: $(STAMPS)/deps $(STAMPS)/rust-components

@@ -62,9 +62,17 @@ def test_bad_format_argument(base_2d: str) -> None:
 
 
 def test_shipped_scenarios_are_the_repository_ones(scenarios_dir: Path) -> None:
-    for name in ("paper-2d", "paper-3d"):
-        shipped = skyroute.scenario_path(name)
-        assert shipped.read_bytes() == (scenarios_dir / f"{name}.toml").read_bytes()
+    """python/skyroute/scenarios is a copy of scenarios/ (`make sync-scenarios`)."""
+    shipped_dir = skyroute.scenario_path("paper-2d").parent
+
+    def files(root: Path) -> dict[str, bytes]:
+        return {
+            str(p.relative_to(root)): p.read_bytes()
+            for p in sorted(root.rglob("*"))
+            if p.is_file() and "__pycache__" not in p.parts
+        }
+
+    assert files(shipped_dir) == files(scenarios_dir), "run `make sync-scenarios`"
 
 
 @pytest.mark.parametrize(
