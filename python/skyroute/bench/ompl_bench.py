@@ -1,0 +1,215 @@
+"""skyroute's any-angle search against OMPL's asymptotically optimal sampling planners.
+
+The world: a 128 m cube with about 20 % of its volume filled by random spheres and
+vertical cylinders (seeded), a UAV of radius 0.5 m with a 0.5 m margin, flying corner to
+corner. skyroute plans it with ``theta_star`` plus the line-of-sight shortcut (when the
+planner exists, else ``astar`` plus shortcut); OMPL (PyPI ``ompl``) plans the same
+problem with InformedRRT* and BIT* under a 1 s budget, with a state validity checker
+that tests the same inflated analytic obstacles (vectorised numpy) and the same bounds.
+Reported, in the same run: path length, time, and the ratios.
+
+``python -m skyroute.bench.ompl_bench [--seed 1] [--budget 1.0] [--size 128]``
+
+>>> from skyroute.bench.ompl_bench import random_world
+>>> w = random_world(size=32, fill=0.1, seed=1)
+>>> 0.05 < w["fill"] < 0.2 and len(w["obstacles"]) > 0
+True
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+import skyroute
+
+__all__ = ["random_world", "run_skyroute", "run_ompl", "main"]
+
+INFLATION = 1.0  # uav radius 0.5 + margin 0.5
+
+
+def random_world(size: int = 128, fill: float = 0.2, seed: int = 1) -> dict[str, Any]:
+    """A seeded world of spheres and vertical cylinders filling about ``fill`` of the
+    cube's volume (estimated on a coarse grid, overlaps counted once), with the corners
+    (start and goal) kept clear."""
+    rng = np.random.default_rng(seed)
+    start = np.array([2.0, 2.0, 2.0])
+    goal = np.array([size - 2.0, size - 2.0, size - 2.0])
+    step = max(1.0, size / 64)
+    axis = np.arange(step / 2, size, step)
+    gx, gy, gz = np.meshgrid(axis, axis, axis, indexing="ij")
+    filled = np.zeros(gx.shape, dtype=bool)
+    obstacles: list[dict[str, Any]] = []
+    for _ in range(100_000):
+        if filled.mean() >= fill:
+            break
+        r = float(rng.uniform(size / 40, size / 12))
+        c = rng.uniform(0, size, 3)
+        if rng.random() < 0.5:
+            shape = {"kind": "sphere", "center": c.tolist(), "radius": r}
+            inside = (gx - c[0]) ** 2 + (gy - c[1]) ** 2 + (gz - c[2]) ** 2 <= r * r
+            clear = min(np.linalg.norm(start - c), np.linalg.norm(goal - c)) - r
+        else:
+            h = float(rng.uniform(size / 4, size))
+            c[2] = 0.0
+            shape = {"kind": "cylinder", "center": c.tolist(), "radius": r, "height": h}
+            inside = ((gx - c[0]) ** 2 + (gy - c[1]) ** 2 <= r * r) & (gz <= h)
+            clear = min(np.linalg.norm(start[:2] - c[:2]), np.linalg.norm(goal[:2] - c[:2])) - r
+        if clear < INFLATION + 3.0:
+            continue
+        obstacles.append(shape)
+        filled |= inside
+    return {
+        "size": size,
+        "fill": float(filled.mean()),
+        "obstacles": obstacles,
+        "start": start.tolist(),
+        "goal": goal.tolist(),
+    }
+
+
+def _scenario(w: dict[str, Any]) -> skyroute.Scenario:
+    s = w["size"]
+    raw = {
+        "name": f"ompl-bench-{s}",
+        "world": {
+            "bounds": [[0, s], [0, s], [0, s]],
+            "resolution": 1.0,
+            "obstacles": w["obstacles"],
+        },
+        "uav": {"radius": 0.5, "margin": 0.5},
+        "mission": {"start": w["start"], "goal": w["goal"]},
+        "cost": {"w_threat": 0.0, "w_fuel": 1.0, "fuel_per_m_climb": 0.0},
+    }
+    return skyroute.loads_scenario(json.dumps(raw), format="json")
+
+
+def run_skyroute(w: dict[str, Any], repeats: int = 5) -> dict[str, Any]:
+    """skyroute's any-angle plan with shortcutting: best-of-``repeats`` time."""
+    scn = _scenario(w)
+    planner = "theta_star" if "theta_star" in skyroute.PLANNERS else "astar"
+    times = []
+    plan = None
+    for _ in range(repeats):
+        t = time.perf_counter()
+        plan = skyroute.plan(scn, planner, shortcut=True)
+        times.append(time.perf_counter() - t)
+    assert plan is not None
+    return {
+        "planner": f"skyroute {planner}+shortcut",
+        "status": plan.status,
+        "length": plan.length,
+        "time_s": min(times),
+        "min_clearance_m": plan.stats.get("min_clearance_m"),
+    }
+
+
+class _Checker:
+    """Inflated analytic obstacles, tested with numpy (one state or many)."""
+
+    def __init__(self, w: dict[str, Any]):
+        sph = [o for o in w["obstacles"] if o["kind"] == "sphere"]
+        cyl = [o for o in w["obstacles"] if o["kind"] == "cylinder"]
+        self.sc = np.array([o["center"] for o in sph]).reshape(-1, 3)
+        self.sr = np.array([o["radius"] + INFLATION for o in sph])
+        self.cc = np.array([o["center"][:2] for o in cyl]).reshape(-1, 2)
+        self.cr = np.array([o["radius"] for o in cyl])
+        self.ch = np.array([o["height"] for o in cyl])
+
+    def free(self, p: Sequence[float]) -> bool:
+        x, y, z = p[0], p[1], p[2]
+        if len(self.sr):
+            d2 = (self.sc[:, 0] - x) ** 2 + (self.sc[:, 1] - y) ** 2 + (self.sc[:, 2] - z) ** 2
+            if np.any(d2 < self.sr**2):
+                return False
+        if len(self.cr):
+            dxy = np.sqrt((self.cc[:, 0] - x) ** 2 + (self.cc[:, 1] - y) ** 2) - self.cr
+            dz = z - self.ch
+            out = np.sqrt(np.maximum(dxy, 0) ** 2 + np.maximum(dz, 0) ** 2)
+            inside = np.minimum(np.maximum(dxy, dz), 0)
+            if np.any(out + inside < INFLATION):
+                return False
+        return True
+
+
+def run_ompl(w: dict[str, Any], planner: str, budget_s: float = 1.0) -> dict[str, Any]:
+    """OMPL's ``planner`` (``InformedRRTstar`` or ``BITstar``) on the same problem."""
+    from ompl import base as ob
+    from ompl import geometric as og
+    from ompl import util as ou
+
+    ou.setLogLevel(ou.LOG_WARN)
+
+    s = w["size"]
+    space = ob.RealVectorStateSpace(3)
+    bounds = ob.RealVectorBounds(3)
+    bounds.setLow(0.0)
+    bounds.setHigh(float(s))
+    space.setBounds(bounds)
+    ss = og.SimpleSetup(space)
+    chk = _Checker(w)
+    ss.setStateValidityChecker(lambda st: chk.free([st[0], st[1], st[2]]))
+    si = ss.getSpaceInformation()
+    si.setStateValidityCheckingResolution(0.25 / s)  # 0.25 m along a motion
+    start, goal = space.allocState(), space.allocState()
+    for k in range(3):
+        start[k] = w["start"][k]
+        goal[k] = w["goal"][k]
+    ss.setStartAndGoalStates(start, goal)
+    obj = ob.PathLengthOptimizationObjective(si)
+    ss.setOptimizationObjective(obj)
+    ss.setPlanner(getattr(og, planner)(si))
+    t = time.perf_counter()
+    solved = ss.solve(budget_s)
+    elapsed = time.perf_counter() - t
+    length = math.nan
+    exact = False
+    if solved:
+        path = ss.getSolutionPath()
+        length = float(path.length())
+        exact = bool(ss.haveExactSolutionPath())
+    return {
+        "planner": f"OMPL {planner}",
+        "status": "exact" if exact else ("approximate" if solved else "failed"),
+        "length": length,
+        "time_s": elapsed,
+        "min_clearance_m": None,
+    }
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m skyroute.bench.ompl_bench", description=__doc__)
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--size", type=int, default=128)
+    p.add_argument("--fill", type=float, default=0.2)
+    p.add_argument("--budget", type=float, default=1.0, help="OMPL time budget (s)")
+    a = p.parse_args(argv)
+    w = random_world(a.size, a.fill, a.seed)
+    print(f"world {a.size}^3, {len(w['obstacles'])} obstacles, fill {w['fill']:.1%}, seed {a.seed}")
+    rows = [run_skyroute(w)]
+    try:
+        rows += [run_ompl(w, name, a.budget) for name in ("InformedRRTstar", "BITstar")]
+    except ImportError:
+        print("OMPL is not installed (pip install ompl): skyroute only")
+    best = min((r["length"] for r in rows[1:] if r["status"] == "exact"), default=math.nan)
+    print("| planner | status | length (m) | time (s) | length / best OMPL | OMPL budget / time |")
+    print("|---|---|---|---|---|---|")
+    for r in rows:
+        ratio = r["length"] / best if best == best else math.nan
+        speed = a.budget / r["time_s"] if r["time_s"] > 0 else math.nan
+        print(
+            f"| {r['planner']} | {r['status']} | {r['length']:.2f} | {r['time_s']:.4f} "
+            f"| {ratio:.4f} | {speed:.0f}x |"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
