@@ -14,7 +14,7 @@ DEMO_DIR ?= skyroute-demo
 RUST_SOURCES := Cargo.toml Cargo.lock $(shell find crates -name '*.rs' -o -name Cargo.toml 2>/dev/null)
 # scenarios/ is the source; python/skyroute/scenarios/ is its copy shipped in the wheel
 # (maturin does not follow a symlinked folder). tests/test_scenario.py checks they agree.
-SCENARIO_FILES := $(shell find scenarios -type f 2>/dev/null)
+SCENARIO_FILES := $(shell find scenarios 2>/dev/null)
 
 .PHONY: all install demo test lint fmt rust-lint rust-test py-lint py-test bench install-browser sync-scenarios clean-stamps
 
@@ -30,9 +30,8 @@ $(STAMPS)/deps: requirements-dev.txt | $(BIN)/python
 	@mkdir -p $(STAMPS) && touch $@
 
 $(STAMPS)/rust-components:
-	@for c in rustfmt clippy; do \
-	  rustup component list --installed 2>/dev/null | grep -q "^$$c" || rustup component add $$c; \
-	done
+	@$(CARGO) fmt --version >/dev/null 2>&1 || rustup component add rustfmt
+	@$(CARGO) clippy --version >/dev/null 2>&1 || rustup component add clippy
 	@mkdir -p $(STAMPS) && touch $@
 
 sync-scenarios:
