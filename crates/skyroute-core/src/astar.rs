@@ -21,8 +21,6 @@ use crate::geom::P3;
 use crate::grid::Grid;
 use crate::planners::Deadline;
 use crate::world::World;
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 
 /// A graph the engine can search. Nodes are `u32` ids in `0..num_nodes()`.
 pub trait Graph {
@@ -89,39 +87,87 @@ pub struct SearchResult {
     pub expansions: u64,
 }
 
-#[derive(Debug, Clone, Copy, Default)]
-struct Slot {
-    g: f64,
-    parent: u32,
-    /// `2 * generation` = seen in this query, `2 * generation + 1` = closed.
-    stamp: u32,
+/// The low mantissa bits of `f` dropped from the heap key: `f` values that differ only by
+/// rounding noise (the same lattice length summed in a different order) must tie, so that
+/// the larger-`g` tie-break keeps an open-space search on its path instead of expanding
+/// every node whose `f` happens to round a few ulps lower. 16 bits = a relative bucket of
+/// 2^-36 (1.5e-11): the returned path's cost is within that of the optimum.
+const F_KEY_MASK: u64 = !0xFFFF;
+
+/// An open-list entry packed in one `u128`, popped smallest first: `f` (its bits,
+/// truncated by [`F_KEY_MASK`]: for finite `f >= 0` the bit order is the numeric order),
+/// then the larger `g` (as `f32`, inverted: only a tie-break), then the node id.
+#[inline]
+fn entry(f: f64, g: f64, node: u32) -> u128 {
+    let tie = !(g as f32).to_bits();
+    (((f.to_bits() & F_KEY_MASK) as u128) << 64) | ((tie as u128) << 32) | node as u128
 }
 
-/// An open-list entry; the heap pops the smallest `f`, then the largest `g`.
-#[derive(Debug, Clone, Copy)]
-struct Entry {
-    f: f64,
-    g: f64,
-    node: u32,
+/// A 4-ary min-heap of packed entries (shallower than a binary heap: fewer cache misses
+/// per pop on the large open lists of 3D searches).
+#[derive(Debug, Default)]
+struct MinHeap {
+    v: Vec<u128>,
 }
 
-impl PartialEq for Entry {
-    fn eq(&self, o: &Self) -> bool {
-        self.cmp(o) == Ordering::Equal
+impl MinHeap {
+    fn clear(&mut self) {
+        self.v.clear();
     }
-}
-impl Eq for Entry {}
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Entry {
+
     #[inline]
-    fn cmp(&self, o: &Self) -> Ordering {
-        // BinaryHeap is a max-heap: "greater" = popped first = smaller f, then larger g.
-        o.f.total_cmp(&self.f).then(self.g.total_cmp(&o.g))
+    fn push(&mut self, x: u128) {
+        let mut i = self.v.len();
+        self.v.push(x);
+        while i > 0 {
+            let p = (i - 1) / 4;
+            let pv = self.v[p];
+            if pv <= x {
+                break;
+            }
+            self.v[i] = pv;
+            i = p;
+        }
+        self.v[i] = x;
     }
+
+    #[inline]
+    fn pop(&mut self) -> Option<u128> {
+        let last = self.v.pop()?;
+        let n = self.v.len();
+        if n == 0 {
+            return Some(last);
+        }
+        let top = self.v[0];
+        let mut i = 0;
+        loop {
+            let c = 4 * i + 1;
+            if c >= n {
+                break;
+            }
+            let end = (c + 4).min(n);
+            let (mut m, mut mv) = (c, self.v[c]);
+            for j in c + 1..end {
+                let x = self.v[j];
+                if x < mv {
+                    m = j;
+                    mv = x;
+                }
+            }
+            if mv >= last {
+                break;
+            }
+            self.v[i] = mv;
+            i = m;
+        }
+        self.v[i] = last;
+        Some(top)
+    }
+}
+
+#[inline]
+fn entry_parts(e: u128) -> (f64, u32) {
+    (f64::from_bits((e >> 64) as u64), e as u32)
 }
 
 const NO_PARENT: u32 = u32::MAX;
@@ -151,9 +197,14 @@ const NO_PARENT: u32 = u32::MAX;
 /// ```
 #[derive(Debug, Default)]
 pub struct AStar {
-    slots: Vec<Slot>,
+    /// Per node: `2 * generation` = seen in this query, `2 * generation + 1` = closed;
+    /// anything else = untouched. Read first, and small (4 bytes a node), so the common
+    /// "already closed" test stays in cache; `g` and `parent` are valid when seen.
+    stamp: Vec<u32>,
+    g: Vec<f64>,
+    parent: Vec<u32>,
     generation: u32,
-    heap: BinaryHeap<Entry>,
+    heap: MinHeap,
 }
 
 impl AStar {
@@ -163,13 +214,15 @@ impl AStar {
 
     /// Starts a query over `n` nodes: grows the buffers and bumps the generation.
     fn begin(&mut self, n: usize) -> (u32, u32) {
-        if self.slots.len() < n {
-            self.slots.resize(n, Slot::default());
+        if self.stamp.len() < n {
+            self.stamp.resize(n, 0);
+            self.g.resize(n, 0.0);
+            self.parent.resize(n, NO_PARENT);
         }
         self.heap.clear();
         if self.generation >= (u32::MAX >> 1) - 1 {
             // Stamps would wrap: forget every old stamp once.
-            self.slots.iter_mut().for_each(|s| s.stamp = 0);
+            self.stamp.iter_mut().for_each(|s| *s = 0);
             self.generation = 0;
         }
         self.generation += 1;
@@ -191,21 +244,24 @@ impl AStar {
             return Err(Error::invalid("start", start, format!("is not a node of a graph of {n} nodes")));
         }
         let (open, closed) = self.begin(n);
-        let slots = &mut self.slots;
+        let (stamp, gs, parent) = (&mut self.stamp, &mut self.g, &mut self.parent);
         let heap = &mut self.heap;
-        slots[start as usize] = Slot { g: 0.0, parent: NO_PARENT, stamp: open };
+        stamp[start as usize] = open;
+        gs[start as usize] = 0.0;
+        parent[start as usize] = NO_PARENT;
         let h0 = graph.heuristic(start);
-        heap.push(Entry { f: w * h0, g: 0.0, node: start });
+        heap.push(entry(w * h0, 0.0, start));
         let mut best = (h0, start);
         let mut expansions = 0u64;
         let max_exp = limits.max_expansions.unwrap_or(u64::MAX);
         let mut status = SearchStatus::NoPath;
         let mut last = start;
         while let Some(e) = heap.pop() {
-            let node = e.node;
-            let s = slots[node as usize];
-            if s.stamp == closed || e.g > s.g {
-                continue; // stale entry
+            let (f, node) = entry_parts(e);
+            if stamp[node as usize] == closed {
+                // A stale entry: a node's first pop is its best one (its `h` is fixed, so
+                // the smallest `f` is the smallest `g`, the one in its slot).
+                continue;
             }
             if graph.is_goal(node) {
                 status = SearchStatus::Found;
@@ -221,20 +277,26 @@ impl AStar {
                 break;
             }
             expansions += 1;
-            slots[node as usize].stamp = closed;
-            let hn = (e.f - e.g) / w;
+            stamp[node as usize] = closed;
+            let g = gs[node as usize];
+            let hn = (f - g) / w;
             if hn < best.0 {
                 best = (hn, node);
             }
-            let g = s.g;
             graph.successors(node, |succ, c| {
-                let ng = g + c;
-                let t = &mut slots[succ as usize];
-                if t.stamp == closed || (t.stamp == open && ng >= t.g) {
+                let i = succ as usize;
+                let st = stamp[i];
+                if st == closed {
                     return;
                 }
-                *t = Slot { g: ng, parent: node, stamp: open };
-                heap.push(Entry { f: ng + w * graph.heuristic(succ), g: ng, node: succ });
+                let ng = g + c;
+                if st == open && ng >= gs[i] {
+                    return;
+                }
+                stamp[i] = open;
+                gs[i] = ng;
+                parent[i] = node;
+                heap.push(entry(ng + w * graph.heuristic(succ), ng, succ));
             });
         }
         if status != SearchStatus::Found {
@@ -245,14 +307,14 @@ impl AStar {
         let mut cur = last;
         for _ in 0..=expansions + 1 {
             path.push(cur);
-            let p = slots[cur as usize].parent;
+            let p = parent[cur as usize];
             if p == NO_PARENT {
                 break;
             }
             cur = p;
         }
         path.reverse();
-        Ok(SearchResult { status, path, cost: slots[last as usize].g, expansions })
+        Ok(SearchResult { status, path, cost: gs[last as usize], expansions })
     }
 }
 
@@ -319,6 +381,16 @@ pub struct GridPath {
     pub expansions: u64,
 }
 
+/// Reverses the axes of a 2D or 3D coordinate (its own inverse).
+#[inline]
+fn rev(dim: usize, c: [usize; 3]) -> [usize; 3] {
+    if dim == 3 {
+        [c[2], c[1], c[0]]
+    } else {
+        [c[1], c[0], 0]
+    }
+}
+
 /// The 26 (3D) or 8 (2D) moves in a fixed order, with their neighbourhood bit
 /// `(dx+1) + 3 (dy+1) + 9 (dz+1)` in the 3x3x3 block around a node.
 fn moves(dim: usize) -> Vec<[i32; 3]> {
@@ -348,8 +420,10 @@ fn nbit(d: [i32; 3]) -> u32 {
 #[derive(Debug, Clone)]
 pub struct GridMap {
     pub dim: usize,
-    /// Nodes per axis of the source grid (`size[2] == 1` in 2D).
+    /// Nodes per axis, in the caller's axis order (`size[2] == 1` in 2D).
     pub size: [usize; 3],
+    /// Built by [`GridMap::from_row_major`]: the caller's axes are the search's reversed.
+    reversed: bool,
     pub resolution: f64,
     pdims: [usize; 3],
     /// 1 = free, padded layout.
@@ -370,17 +444,57 @@ impl GridMap {
     /// Prepares `grid`. Errors: a dimension other than 2/3, a `blocked` vector of the wrong
     /// length, or a grid too large for 32-bit node ids.
     pub fn new(grid: &Grid) -> Result<Self> {
-        let dim = grid.dim;
+        Self::from_flat(grid.dim, grid.size, grid.resolution, &grid.blocked, |b| b, false, "grid.blocked")
+    }
+
+    /// Prepares a row-major (C-order) occupancy array indexed `[x, y]` or `[x, y, z]`
+    /// (`shape` its shape, `cells` its elements in memory order, `is_blocked` tells which
+    /// are blocked), without transposing it: the search runs with the array's last axis
+    /// innermost, and every coordinate this map takes or returns is in the array's
+    /// `[x, y(, z)]` order. Resolution 1. This is what a numpy array gives a binding.
+    ///
+    /// ```
+    /// use skyroute_core::astar::{GridMap, GridSearch, GridSearchOptions};
+    /// // occ[x][y]: a 3 x 2 array, row-major; the cell x = 1, y = 0 is blocked.
+    /// let occ = [false, false, true, false, false, false];
+    /// let map = GridMap::from_row_major(&[3, 2], &occ, |b| b).unwrap();
+    /// assert!(!map.is_free([1, 0, 0]) && map.is_free([0, 1, 0]));
+    /// let p = map.astar([0, 0, 0], [2, 0, 0], &GridSearchOptions::default(), &mut GridSearch::new()).unwrap();
+    /// assert_eq!(p.nodes, vec![[0, 0, 0], [0, 1, 0], [1, 1, 0], [2, 1, 0], [2, 0, 0]]);
+    /// ```
+    pub fn from_row_major<T: Copy>(shape: &[usize], cells: &[T], is_blocked: impl Fn(T) -> bool) -> Result<Self> {
+        let dim = shape.len();
+        if dim != 2 && dim != 3 {
+            return Err(Error::Shape {
+                field: "occupancy".into(),
+                expected: "a 2D or 3D array".into(),
+                got: format!("shape {shape:?}"),
+            });
+        }
+        let size = if dim == 3 { [shape[2], shape[1], shape[0]] } else { [shape[1], shape[0], 1] };
+        Self::from_flat(dim, size, 1.0, cells, is_blocked, true, "occupancy")
+    }
+
+    /// `size` and `cells` in the search's own order (x fastest).
+    fn from_flat<T: Copy>(
+        dim: usize,
+        size: [usize; 3],
+        resolution: f64,
+        cells: &[T],
+        is_blocked: impl Fn(T) -> bool,
+        reversed: bool,
+        field: &str,
+    ) -> Result<Self> {
         if dim != 2 && dim != 3 {
             return Err(Error::invalid("grid.dim", dim, "must be 2 or 3"));
         }
-        let size = grid.size;
+        let size = if dim == 2 { [size[0], size[1], 1] } else { size };
         let n: usize = size.iter().product();
-        if grid.blocked.len() != n || n == 0 {
+        if cells.len() != n || n == 0 {
             return Err(Error::Shape {
-                field: "grid.blocked".into(),
+                field: field.into(),
                 expected: format!("{n} > 0 cells for size {size:?}"),
-                got: format!("{}", grid.blocked.len()),
+                got: format!("{}", cells.len()),
             });
         }
         let pdims = if dim == 3 { [size[0] + 2, size[1] + 2, size[2] + 2] } else { [size[0] + 2, size[1] + 2, 1] };
@@ -394,8 +508,8 @@ impl GridMap {
             for y in 0..size[1] {
                 let src = size[0] * (y + size[1] * z);
                 let dst = 1 + pdims[0] * ((y + 1) + pdims[1] * (z + zpad));
-                for x in 0..size[0] {
-                    free[dst + x] = u8::from(!grid.blocked[src + x]);
+                for (f, &c) in free[dst..dst + size[0]].iter_mut().zip(&cells[src..src + size[0]]) {
+                    *f = u8::from(!is_blocked(c));
                 }
             }
         }
@@ -404,7 +518,7 @@ impl GridMap {
         let off = |d: [i32; 3]| d[0] as isize * sx + d[1] as isize * sy + d[2] as isize * sz;
         let mv = moves(dim);
         let block_off = mv.iter().map(|&d| (nbit(d), off(d))).collect();
-        let r = grid.resolution;
+        let r = resolution;
         let mut move_off = Vec::new();
         let mut move_len = Vec::new();
         let mut need_box = Vec::new();
@@ -425,9 +539,15 @@ impl GridMap {
             }
             need_box.push(m);
         }
+        let user_size = match (reversed, dim) {
+            (false, _) => size,
+            (true, 3) => [size[2], size[1], size[0]],
+            (true, _) => [size[1], size[0], 1],
+        };
         Ok(GridMap {
             dim,
-            size,
+            size: user_size,
+            reversed,
             resolution: r,
             pdims,
             free,
@@ -444,6 +564,7 @@ impl GridMap {
     /// The node id (padded index) of grid coordinates `c` (not checked).
     #[inline]
     pub fn id(&self, c: [usize; 3]) -> u32 {
+        let c = if self.reversed { rev(self.dim, c) } else { c };
         let z = if self.dim == 3 { c[2] + 1 } else { 0 };
         ((c[0] + 1) + self.pdims[0] * ((c[1] + 1) + self.pdims[1] * z)) as u32
     }
@@ -456,7 +577,11 @@ impl GridMap {
         let t = i / px;
         let y = t % py - 1;
         let z = if self.dim == 3 { t / py - 1 } else { 0 };
-        [x, y, z]
+        if self.reversed {
+            rev(self.dim, [x, y, z])
+        } else {
+            [x, y, z]
+        }
     }
 
     #[inline]
@@ -632,7 +757,7 @@ impl<'a> MissionCost<'a> {
     }
 
     fn check(&self, map: &GridMap) -> Result<()> {
-        if map.size != self.grid.size || map.dim != self.grid.dim {
+        if map.reversed || map.size != self.grid.size || map.dim != self.grid.dim {
             return Err(Error::invalid(
                 "cost.grid.size",
                 self.grid.size,

@@ -11,6 +11,21 @@ pub struct Problem {
     pub start: [usize; 3],
     pub goal: [usize; 3],
     pub optimal: f64,
+    /// The unit of the last digit `optimal` is printed with in the file (`1e-8` for
+    /// `94.58554144`, `1e-4` for `61.3259`, `1` for `4`): the files round the optimal
+    /// length, so a check against it can only be this precise.
+    pub optimal_precision: f64,
+}
+
+/// The unit of the last printed digit of a decimal number (`"61.3259"` -> `1e-4`,
+/// `"4"` -> `1`, `"1.5e2"` -> `10`).
+pub fn printed_precision(text: &str) -> f64 {
+    let (mantissa, exp) = match text.find(['e', 'E']) {
+        Some(i) => (&text[..i], text[i + 1..].parse::<i32>().unwrap_or(0)),
+        None => (text, 0),
+    };
+    let decimals = mantissa.find('.').map_or(0, |i| (mantissa.len() - i - 1) as i32);
+    10f64.powi(exp - decimals)
 }
 
 fn read(path: &Path) -> Result<String> {
@@ -128,7 +143,13 @@ pub fn load_scenarios(path: &Path) -> Result<Vec<Problem>> {
             let p =
                 |i: usize| t[i].parse::<usize>().map_err(|_| syntax(path, n + 1, format!("bad integer {:?}", t[i])));
             let optimal = t[6].parse::<f64>().map_err(|_| syntax(path, n + 1, format!("bad length {:?}", t[6])))?;
-            out.push(Problem { bucket: 0, start: [p(0)?, p(1)?, p(2)?], goal: [p(3)?, p(4)?, p(5)?], optimal });
+            out.push(Problem {
+                bucket: 0,
+                start: [p(0)?, p(1)?, p(2)?],
+                goal: [p(3)?, p(4)?, p(5)?],
+                optimal,
+                optimal_precision: printed_precision(t[6]),
+            });
         } else {
             if t.len() < 9 {
                 return Err(syntax(path, n + 1, "expected `bucket map w h sx sy gx gy optimal`"));
@@ -136,7 +157,13 @@ pub fn load_scenarios(path: &Path) -> Result<Vec<Problem>> {
             let p =
                 |i: usize| t[i].parse::<usize>().map_err(|_| syntax(path, n + 1, format!("bad integer {:?}", t[i])));
             let optimal = t[8].parse::<f64>().map_err(|_| syntax(path, n + 1, format!("bad length {:?}", t[8])))?;
-            out.push(Problem { bucket: p(0)? as u32, start: [p(4)?, p(5)?, 0], goal: [p(6)?, p(7)?, 0], optimal });
+            out.push(Problem {
+                bucket: p(0)? as u32,
+                start: [p(4)?, p(5)?, 0],
+                goal: [p(6)?, p(7)?, 0],
+                optimal,
+                optimal_precision: printed_precision(t[8]),
+            });
         }
     }
     Ok(out)

@@ -1,0 +1,91 @@
+//! Grid A* speed (criterion): `cargo bench -p skyroute-core --bench astar`.
+//!
+//! - `open_2d_1000`: a 1000 x 1000 grid with ~25 % of it covered by random circles
+//!   (seeded), corner to corner, 8-connected, no corner cutting;
+//! - `open_3d_128`: a 128^3 grid with ~20 % covered by random spheres and ground-standing
+//!   cylinders (seeded), corner to corner, 26-connected;
+//! - `complex_3d_all`: every problem of MovingAI's `3d/Complex.3dmap.3dscen` in one go
+//!   (the expansions per second are printed once before the measurement).
+//!
+//! Each measured query includes preparing the grid ([`GridMap::new`]) for the first two,
+//! as `skyroute.astar(occupancy, ...)` does per call; the Complex run prepares it once.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use skyroute_core::astar::{grid_astar, GridMap, GridSearch, GridSearchOptions, SearchStatus};
+use skyroute_core::grid::Grid;
+use skyroute_core::movingai::{load_map, load_scenarios};
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+const BENCH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/benchmarks/movingai");
+
+#[path = "common/worlds.rs"]
+mod worlds;
+use worlds::random_world;
+
+fn bench_grid(c: &mut Criterion, name: &str, g: &Grid) {
+    let goal = [g.size[0] - 1, g.size[1] - 1, g.size[2] - 1];
+    let opts = GridSearchOptions::default();
+    let mut search = GridSearch::new();
+    let r = grid_astar(g, [0; 3], goal, &opts, &mut search).unwrap();
+    assert_eq!(r.status, SearchStatus::Found);
+    let t = Instant::now();
+    let k = 5;
+    for _ in 0..k {
+        black_box(grid_astar(g, [0; 3], goal, &opts, &mut search).unwrap());
+    }
+    let dt = t.elapsed().as_secs_f64() / k as f64;
+    let blocked = g.blocked.iter().filter(|b| **b).count() as f64 / g.len() as f64;
+    eprintln!(
+        "{name}: {:?} blocked {:.1} %, cost {:.4}, {} expansions, {:.2} ms, {:.1} M expansions/s",
+        &g.size[..g.dim],
+        100.0 * blocked,
+        r.cost,
+        r.expansions,
+        dt * 1e3,
+        r.expansions as f64 / dt / 1e6
+    );
+    c.bench_function(name, |b| b.iter(|| black_box(grid_astar(g, [0; 3], goal, &opts, &mut search).unwrap())));
+}
+
+fn astar_benches(c: &mut Criterion) {
+    let g2 = random_world(2, 1000, 0.25, 1);
+    bench_grid(c, "open_2d_1000", &g2);
+    let g3 = random_world(3, 128, 0.20, 2);
+    bench_grid(c, "open_3d_128", &g3);
+
+    let dir = PathBuf::from(BENCH).join("3d");
+    let grid = load_map(&dir.join("Complex.3dmap")).expect("the shared MovingAI benchmark folder is missing");
+    let probs = load_scenarios(&dir.join("Complex.3dmap.3dscen")).unwrap();
+    let map = GridMap::new(&grid).unwrap();
+    let opts = GridSearchOptions::default();
+    let mut search = GridSearch::new();
+    let run = |search: &mut GridSearch| {
+        let mut exp = 0;
+        for p in &probs {
+            exp += map.astar(p.start, p.goal, &opts, search).unwrap().expansions;
+        }
+        exp
+    };
+    let t = Instant::now();
+    let exp = run(&mut search);
+    let dt = t.elapsed().as_secs_f64();
+    eprintln!(
+        "complex_3d_all: {} problems, {exp} expansions, {:.2} s, {:.1} M expansions/s",
+        probs.len(),
+        dt,
+        exp as f64 / dt / 1e6
+    );
+    let mut group = c.benchmark_group("movingai");
+    group.sample_size(10).measurement_time(Duration::from_secs(30));
+    group.bench_function("complex_3d_all", |b| b.iter(|| black_box(run(&mut search))));
+    group.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(10).measurement_time(Duration::from_secs(10));
+    targets = astar_benches
+}
+criterion_main!(benches);
