@@ -1,0 +1,258 @@
+"""Grid A* speed: ``skyroute.astar`` against tcod's ``Pathfinder`` on the same grids.
+
+The grids follow the recipe of the Rust criterion bench (``crates/skyroute-core/benches``),
+drawn with numpy from a seed:
+
+- ``2d``: 1000 x 1000 cells, random circles (radius 4..16 cells) added until 25 % of the
+  cells are blocked, corner to corner, 8-connected;
+- ``3d``: 128^3 cells, random spheres (radius 4..16) and ground-standing cylinders
+  (radius 2.4..9.6, height 20..90 % of the grid), half and half, until 20 % are blocked,
+  corner to corner, 26-connected.
+
+Both planners use the same moves. tcod has no corner rule and wants integer costs, so:
+
+- ``corner cutting``: skyroute with ``corner_cutting=True`` against tcod's plain graph;
+- ``no corner cutting``: skyroute's default (MovingAI's rule) against a tcod graph with
+  one rule per move whose ``condition`` array allows the move only where every cell of
+  the box it spans is free (the same rule, built with numpy);
+- tcod's edge costs are the lengths 1, sqrt2, sqrt3 scaled by ``--scale`` (1000) and
+  rounded; its heuristic is the admissible ``cardinal=1000, diagonal=1414, z=318``.
+  tcod's path is optimal for the rounded costs; its exact length (1, sqrt2, sqrt3 per
+  step) is recomputed and reported next to skyroute's.
+
+Times are wall-clock, the best of ``--repeat`` runs: ``skyroute`` is the whole
+``skyroute.astar(occupancy, ...)`` call (numpy conversion, grid preparation, search,
+result); ``tcod`` is graph construction + ``Pathfinder`` + ``path_to``, and
+``tcod search`` the ``path_to`` call alone. The ratio is tcod / skyroute.
+
+Run it as ``python -m skyroute.bench.astar_bench`` (``--quick`` for small grids).
+
+>>> rows = run([("2d", 64, 0.25), ("3d", 16, 0.2)], repeat=1)
+>>> sorted({r["mode"] for r in rows})
+['corner cutting', 'no corner cutting']
+>>> all(r["skyroute_length"] <= r["tcod_length"] + 1e-9 for r in rows)
+True
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import math
+import sys
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+import skyroute
+
+SQRT = (0.0, 1.0, math.sqrt(2.0), math.sqrt(3.0))
+
+
+def random_grid(dim: int, n: int, fill: float, seed: int) -> npt.NDArray[np.bool_]:
+    """An ``n``-per-axis occupancy grid (``[x, y(, z)]``, True = blocked) of random shapes."""
+    rng = np.random.default_rng(seed)
+    shape = (n,) * dim
+    occ = np.zeros(shape, dtype=bool)
+    top = n - 1 if dim == 3 else 0
+    scale = n / (1000.0 if dim == 2 else 128.0)
+    corners = [np.zeros(dim), np.full(dim, n - 1.0)]
+    want = int(fill * occ.size)
+    blocked = 0
+    while blocked < want:
+        r = rng.uniform(4.0, 16.0) * scale
+        c = np.array([rng.uniform(0, n), rng.uniform(0, n), rng.uniform(0, top)])[:dim]
+        cyl = dim == 3 and rng.random() < 0.5
+        h = 0.0
+        if cyl:
+            r *= 0.6
+            h = rng.uniform(0.2, 0.9) * top
+        if any(_shape_distance(p, c, r, h if cyl else None) <= 2.0 for p in corners):
+            continue
+        lo = [max(0, math.ceil(c[k] - r)) for k in range(dim)]
+        hi = [min(n - 1, math.floor(c[k] + r)) for k in range(dim)]
+        if cyl:
+            lo[2], hi[2] = 0, min(n - 1, math.floor(h))
+        if any(lo[k] > hi[k] for k in range(dim)):
+            continue
+        axes = np.ogrid[tuple(slice(lo[k], hi[k] + 1) for k in range(dim))]
+        if dim == 2 or not cyl:
+            m = sum((a - c[k]) ** 2 for k, a in enumerate(axes)) < r * r
+        else:
+            m = (
+                ((axes[0] - c[0]) ** 2 + (axes[1] - c[1]) ** 2 < r * r)
+                & (axes[2] <= h)
+                & (axes[2] >= 0)
+            )
+        box = occ[tuple(slice(lo[k], hi[k] + 1) for k in range(dim))]
+        blocked += int(np.count_nonzero(m & ~box))
+        box |= m
+    return occ
+
+
+def _shape_distance(
+    p: npt.NDArray[np.float64], c: npt.NDArray[np.float64], r: float, height: float | None
+) -> float:
+    """Signed distance from ``p`` to a ball/disc, or a ground cylinder of ``height``."""
+    if height is None:
+        return float(np.linalg.norm(p - c)) - r
+    dxy = float(np.hypot(p[0] - c[0], p[1] - c[1])) - r
+    dz = max(p[2] - height, -p[2])
+    if dxy > 0 or dz > 0:
+        return math.hypot(max(dxy, 0.0), max(dz, 0.0))
+    return max(dxy, dz)
+
+
+def _moves(dim: int) -> list[tuple[int, ...]]:
+    return [d for d in itertools.product((-1, 0, 1), repeat=dim) if any(d)]
+
+
+def _shifted_free(free: npt.NDArray[np.bool_], e: Sequence[int]) -> npt.NDArray[np.bool_]:
+    """``out[p] = free[p + e]`` (False outside the grid)."""
+    out = np.zeros_like(free)
+    src = tuple(slice(max(k, 0), free.shape[a] + min(k, 0)) for a, k in enumerate(e))
+    dst = tuple(slice(max(-k, 0), free.shape[a] + min(-k, 0)) for a, k in enumerate(e))
+    out[dst] = free[src]
+    return out
+
+
+def tcod_graph(occ: npt.NDArray[np.bool_], corner_cutting: bool, scale: int = 1000) -> Any:
+    """A tcod ``CustomGraph`` with skyroute's moves, rounded costs and corner rule."""
+    import tcod.path
+
+    dim = occ.ndim
+    free = ~occ
+    cost = free.astype(np.int32)
+    graph = tcod.path.CustomGraph(occ.shape)
+    for d in _moves(dim):
+        k = sum(1 for v in d if v)
+        c = round(scale * SQRT[k])
+        if corner_cutting or k == 1:
+            graph.add_edge(d, c, cost=cost)
+        else:
+            cond = free.copy()
+            for e in itertools.product(*[(0, v) if v else (0,) for v in d]):
+                if any(e) and tuple(e) != tuple(d):
+                    cond &= _shifted_free(free, e)
+            graph.add_edge(d, c, cost=cost, condition=cond.astype(np.int8))
+    card, diag = round(scale * SQRT[1]), round(scale * SQRT[2])
+    if dim == 3:
+        graph.set_heuristic(cardinal=card, diagonal=diag, z=round(scale * SQRT[3]) - diag)
+    else:
+        graph.set_heuristic(cardinal=card, diagonal=diag)
+    return graph
+
+
+def exact_length(path: npt.ArrayLike) -> float:
+    """Length of a cell path with steps of exact length 1, sqrt2, sqrt3."""
+    p = np.asarray(path, dtype=np.int64)
+    if len(p) < 2:
+        return 0.0
+    k = np.count_nonzero(np.diff(p, axis=0), axis=1)
+    return float(np.sum(np.sqrt(k)))
+
+
+def _best(fn: Any, repeat: int) -> tuple[float, Any]:
+    best, out = math.inf, None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t)
+    return best, out
+
+
+def bench_one(occ: npt.NDArray[np.bool_], corner_cutting: bool, repeat: int) -> dict[str, Any]:
+    """Times both planners corner to corner on ``occ``."""
+    import tcod.path
+
+    start = (0,) * occ.ndim
+    goal = tuple(s - 1 for s in occ.shape)
+    t_sky, plan = _best(
+        lambda: skyroute.astar(occ, start, goal, corner_cutting=corner_cutting), repeat
+    )
+    if plan.status != "exact":
+        raise RuntimeError(f"skyroute.astar: status {plan.status!r} on a solvable benchmark grid")
+
+    def tcod_all() -> tuple[float, Any]:
+        pf = tcod.path.Pathfinder(tcod_graph(occ, corner_cutting))
+        pf.add_root(start)
+        t = time.perf_counter()
+        path = pf.path_to(goal)
+        return time.perf_counter() - t, path
+
+    t_tcod, (t_search, path) = _best(tcod_all, repeat)
+    searches = [tcod_all()[0] for _ in range(repeat - 1)]
+    t_search = min([t_search, *searches])
+    if len(path) == 0 or tuple(path[-1]) != goal:
+        raise RuntimeError("tcod found no path on a solvable benchmark grid")
+    return {
+        "grid": "x".join(map(str, occ.shape)),
+        "blocked": float(occ.mean()),
+        "mode": "corner cutting" if corner_cutting else "no corner cutting",
+        "skyroute_s": t_sky,
+        "tcod_s": t_tcod,
+        "tcod_search_s": t_search,
+        "ratio": t_tcod / t_sky,
+        "ratio_search": t_search / t_sky,
+        "skyroute_length": float(plan.length),
+        "tcod_length": exact_length(path),
+        "expansions": int(plan.stats.get("expansions", 0)),
+    }
+
+
+def run(
+    cases: Sequence[tuple[str, int, float]], repeat: int = 3, seed: int = 1
+) -> list[dict[str, Any]]:
+    """Benchmarks each ``(dim, n, fill)`` case in both corner modes."""
+    rows = []
+    for i, (dim, n, fill) in enumerate(cases):
+        occ = random_grid(2 if dim == "2d" else 3, n, fill, seed + i)
+        for cut in (True, False):
+            rows.append(bench_one(occ, cut, repeat))
+    return rows
+
+
+def format_table(rows: Sequence[dict[str, Any]]) -> str:
+    head = (
+        f"{'grid':>12} {'blocked':>7} {'mode':>18} {'skyroute ms':>11} {'tcod ms':>9} "
+        f"{'(search)':>9} {'ratio':>7} {'(search)':>8} {'skyroute len':>13} {'tcod len':>11}"
+    )
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        lines.append(
+            f"{r['grid']:>12} {100 * r['blocked']:6.1f}% {r['mode']:>18} "
+            f"{1e3 * r['skyroute_s']:11.2f} {1e3 * r['tcod_s']:9.1f} "
+            f"{1e3 * r['tcod_search_s']:9.1f} "
+            f"{r['ratio']:6.1f}x {r['ratio_search']:7.1f}x "
+            f"{r['skyroute_length']:13.4f} {r['tcod_length']:11.4f}"
+        )
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="python -m skyroute.bench.astar_bench", description=__doc__.split("\n")[0]
+    )
+    ap.add_argument(
+        "--repeat", type=int, default=3, help="runs per timing; the best is kept (default 3)"
+    )
+    ap.add_argument("--seed", type=int, default=1, help="seed of the first grid (default 1)")
+    ap.add_argument(
+        "--quick", action="store_true", help="small grids (200^2, 48^3) for a smoke run"
+    )
+    args = ap.parse_args(argv)
+    cases = (
+        [("2d", 200, 0.25), ("3d", 48, 0.2)]
+        if args.quick
+        else [("2d", 1000, 0.25), ("3d", 128, 0.2)]
+    )
+    rows = run(cases, repeat=max(1, args.repeat), seed=args.seed)
+    print(format_table(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
