@@ -32,6 +32,25 @@ pub trait Graph {
     fn is_goal(&self, node: u32) -> bool;
     /// Calls `visit(successor, edge_cost)` for every successor of `node`; costs are >= 0.
     fn successors<F: FnMut(u32, f64)>(&self, node: u32, visit: F);
+
+    /// Any-angle search, Lazy Theta* (Nash, Koenig and Tovey, AAAI 2010): `true` makes
+    /// the engine link every successor `s` of a node `n` to `n`'s parent `p` directly,
+    /// at the cost [`Graph::direct_cost`] gives, and check that link with
+    /// [`Graph::visible`] only when `s` is expanded; a link that is not visible is
+    /// replaced by the best link from an expanded neighbour. `false` (the default)
+    /// compiles all of it away.
+    const ANY_ANGLE: bool = false;
+
+    /// The cost of the straight link `from -> to` (called only when `ANY_ANGLE`).
+    fn direct_cost(&self, _from: u32, _to: u32) -> f64 {
+        f64::INFINITY
+    }
+
+    /// True when the straight link `from -> to` is valid (line of sight; called only
+    /// when `ANY_ANGLE`).
+    fn visible(&self, _from: u32, _to: u32) -> bool {
+        false
+    }
 }
 
 /// How a search ended.
@@ -278,24 +297,45 @@ impl AStar {
             }
             expansions += 1;
             stamp[node as usize] = closed;
+            if G::ANY_ANGLE {
+                let p = parent[node as usize];
+                if p != NO_PARENT && !graph.visible(p, node) {
+                    // The assumed link is blocked: take the best expanded neighbour (one
+                    // exists: the node was reached from one).
+                    let mut best_link = (f64::INFINITY, p);
+                    graph.successors(node, |nb, c| {
+                        if stamp[nb as usize] == closed && nb != node && gs[nb as usize] + c < best_link.0 {
+                            best_link = (gs[nb as usize] + c, nb);
+                        }
+                    });
+                    gs[node as usize] = best_link.0;
+                    parent[node as usize] = best_link.1;
+                }
+            }
             let g = gs[node as usize];
             let hn = (f - g) / w;
             if hn < best.0 {
                 best = (hn, node);
             }
+            let grand = if G::ANY_ANGLE { parent[node as usize] } else { NO_PARENT };
             graph.successors(node, |succ, c| {
                 let i = succ as usize;
                 let st = stamp[i];
                 if st == closed {
                     return;
                 }
-                let ng = g + c;
+                // Lazy Theta*: assume the grandparent sees the successor; checked on expansion.
+                let (from, ng) = if G::ANY_ANGLE && grand != NO_PARENT {
+                    (grand, gs[grand as usize] + graph.direct_cost(grand, succ))
+                } else {
+                    (node, g + c)
+                };
                 if st == open && ng >= gs[i] {
                     return;
                 }
                 stamp[i] = open;
                 gs[i] = ng;
-                parent[i] = node;
+                parent[i] = from;
                 heap.push(entry(ng + w * graph.heuristic(succ), ng, succ));
             });
         }

@@ -183,3 +183,43 @@ fn altitude_band_is_never_left() {
     low.constraints.h_max = Some(11.0);
     assert_eq!(plan(&low).status, Status::Infeasible);
 }
+
+#[test]
+fn theta_star_is_any_angle_shorter_than_astar_and_never_touches_an_obstacle() {
+    let cfg = |n: &str| PlannerConfig::named(n);
+    for name in ["paper-2d.toml", "paper-3d.toml"] {
+        let mut s =
+            Scenario::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios").join(name))
+                .unwrap();
+        for seed in 1..=8 {
+            s.reseed(seed).unwrap();
+            let a = planners::plan(&s, &cfg("astar")).unwrap();
+            let t = planners::plan(&s, &cfg("theta_star")).unwrap();
+            assert_eq!(a.status, t.status, "{name} seed {seed}");
+            if t.status != Status::Exact {
+                continue;
+            }
+            assert!(t.length <= a.length + 1e-9, "{name} seed {seed}: theta {} > astar {}", t.length, a.length);
+            assert!(t.path.points.len() < a.path.points.len());
+            let c = t.stats.min_clearance_m.unwrap();
+            assert!(c >= -1e-9, "{name} seed {seed}: clearance {c}");
+            assert!(skyroute_core::smooth::path_free(&s.world, &t.path.points, s.uav.inflation()));
+        }
+    }
+}
+
+#[test]
+fn shortcut_pass_applies_to_every_planner() {
+    let s = Scenario::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-3d.toml"))
+        .unwrap();
+    for name in ["astar", "apf3d_planes", "hybrid"] {
+        let mut c = PlannerConfig::named(name);
+        let raw = planners::plan(&s, &c).unwrap();
+        c.params.insert("shortcut".into(), skyroute_core::params::ParamValue::Bool(true));
+        let short = planners::plan(&s, &c).unwrap();
+        assert_eq!(short.status, Status::Exact, "{name}");
+        assert!(short.length <= raw.length + 1e-9, "{name}");
+        assert!(short.path.points.len() < raw.path.points.len(), "{name}");
+        assert!(skyroute_core::smooth::path_free(&s.world, &short.path.points, s.uav.inflation()), "{name}");
+    }
+}

@@ -17,9 +17,10 @@ pub mod astar;
 pub mod gridplan;
 pub mod hybrid;
 pub mod post;
+pub mod theta_star;
 
 /// The planner names a scenario, `skyroute.plan(..., planner=...)` and the CLI accept.
-pub const PLANNERS: &[&str] = &["astar", "apf_classic", "apf_improved", "apf3d_planes", "hybrid"];
+pub const PLANNERS: &[&str] = &["astar", "theta_star", "apf_classic", "apf_improved", "apf3d_planes", "hybrid"];
 
 /// Plans `scn` with the planner and budgets of `cfg`, then post-processes the path for
 /// the mission (see [`post`]): the entry approach leg, optional shortcut and smoothing,
@@ -46,6 +47,7 @@ pub fn run(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
         "apf_improved" => apf_improved::plan(scn, cfg),
         "apf3d_planes" => apf3d_planes::plan(scn, cfg),
         "hybrid" => hybrid::plan(scn, cfg),
+        "theta_star" => theta_star::plan(scn, cfg),
         other => Err(Error::UnknownPlanner { name: other.into(), known: PLANNERS.join(", ") }),
     }
 }
