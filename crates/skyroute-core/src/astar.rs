@@ -636,6 +636,25 @@ impl GridMap {
         self.in_range(c) && self.free[self.id(c) as usize] == 1
     }
 
+    /// Marks grid coordinates `c` blocked (or free) for the next queries: O(1), the
+    /// neighbour masks are computed on the fly, so a map can grow with what a sensor
+    /// finds without being rebuilt. Coordinates outside the grid are ignored.
+    ///
+    /// ```
+    /// use skyroute_core::astar::{GridMap, GridSearch, GridSearchOptions, SearchStatus};
+    /// use skyroute_core::grid::Grid;
+    /// let mut map = GridMap::new(&Grid::new(2, [3, 1, 1], [0.0; 3], 1.0)).unwrap();
+    /// map.set_blocked([1, 0, 0], true);
+    /// let p = map.astar([0, 0, 0], [2, 0, 0], &GridSearchOptions::default(), &mut GridSearch::new()).unwrap();
+    /// assert_eq!(p.status, SearchStatus::NoPath);
+    /// ```
+    pub fn set_blocked(&mut self, c: [usize; 3], blocked: bool) {
+        if self.in_range(c) {
+            let id = self.id(c) as usize;
+            self.free[id] = u8::from(!blocked);
+        }
+    }
+
     fn in_range(&self, c: [usize; 3]) -> bool {
         (0..3).all(|k| c[k] < self.size[k])
     }
