@@ -889,6 +889,11 @@ impl EdgeCost for MissionEdge<'_> {
     fn cost(&self, map: &GridMap, from: u32, to: u32, mv: usize) -> f64 {
         let mut c = self.fuel[mv];
         let mc = self.cost;
+        if mc.model.w_altitude > 0.0 {
+            let g = mc.grid;
+            let (pa, pb): (P3, P3) = (g.point(map.coord(from)), g.point(map.coord(to)));
+            c += mc.model.w_altitude * CostModel::segment_altitude(mc.world, pa, pb);
+        }
         if mc.model.w_threat > 0.0 {
             let g = mc.grid;
             let (a, b) = (g.index(map.coord(from)), g.index(map.coord(to)));

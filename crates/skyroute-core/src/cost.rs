@@ -22,6 +22,11 @@ pub struct CostModel {
     pub fuel_per_m_descent: f64,
     /// The mission's value `V` in `F = V / C` (default 1).
     pub value: f64,
+    /// Weight `w_h` of the altitude cost `C_h = integral of (z - terrain) ds` (3D), the
+    /// concealment preference of `constraints.prefer_low`: 0 unless `prefer_low = true`,
+    /// then `cost.w_altitude` (default 0.05: flying 20 m higher costs as much as one extra
+    /// metre of route at `w_fuel = 1`).
+    pub w_altitude: f64,
 }
 
 impl Default for CostModel {
@@ -33,6 +38,7 @@ impl Default for CostModel {
             fuel_per_m_climb: 1.0,
             fuel_per_m_descent: 0.0,
             value: 1.0,
+            w_altitude: 0.0,
         }
     }
 }
@@ -68,17 +74,34 @@ impl CostModel {
         sum * len / n as f64
     }
 
+    /// The altitude cost of one straight segment: its length times the mean height above
+    /// the ground of its ends (exact for flat ground, the trapezoid rule over terrain).
+    #[inline]
+    pub fn segment_altitude(world: &World, a: P3, b: P3) -> f64 {
+        if world.dim != 3 {
+            return 0.0;
+        }
+        let ground = |p: P3| world.terrain.as_ref().map_or(0.0, |t| t.height(p[0], p[1]));
+        let ha = (a[2] - ground(a)).max(0.0);
+        let hb = (b[2] - ground(b)).max(0.0);
+        dist(a, b) * 0.5 * (ha + hb)
+    }
+
     /// The full cost of a path.
     pub fn path_cost(&self, world: &World, path: &[P3]) -> Cost {
         let max_ds = 0.5 * world.resolution;
         let mut threat = 0.0;
         let mut fuel = 0.0;
+        let mut altitude = 0.0;
         for w in path.windows(2) {
             threat += Self::segment_exposure(world, w[0], w[1], max_ds);
             fuel += self.segment_fuel(w[0], w[1]);
+            if self.w_altitude > 0.0 {
+                altitude += Self::segment_altitude(world, w[0], w[1]);
+            }
         }
-        let total = self.w_threat * threat + self.w_fuel * fuel;
+        let total = self.w_threat * threat + self.w_fuel * fuel + self.w_altitude * altitude;
         let objective = if total > 0.0 { self.value / total } else { 0.0 };
-        Cost { threat, fuel, total, objective }
+        Cost { threat, fuel, altitude, total, objective }
     }
 }

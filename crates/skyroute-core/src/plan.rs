@@ -50,11 +50,14 @@ pub enum Source {
     Approach,
 }
 
-/// Route cost (mission.md): threat exposure, fuel, `C = w_t C_t + w_o C_o`, `F = V / C`.
+/// Route cost (mission.md): threat exposure, fuel, `C = w_t C_t + w_o C_o (+ w_h C_h)`,
+/// `F = V / C`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct Cost {
     pub threat: f64,
     pub fuel: f64,
+    /// `C_h`, the altitude cost (`prefer_low`; 0 when not asked for).
+    pub altitude: f64,
     pub total: f64,
     pub objective: f64,
 }

@@ -149,6 +149,7 @@ struct RawCost {
     fuel_per_m: Option<f64>,
     fuel_per_m_climb: Option<f64>,
     fuel_per_m_descent: Option<f64>,
+    w_altitude: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -491,7 +492,7 @@ impl Scenario {
         let goal = vec_dim("mission.goal", &raw.mission.goal, dim)?;
         check_positive("mission.value", raw.mission.value)?;
 
-        let cost = parse_cost(&raw.cost, raw.mission.value)?;
+        let cost = parse_cost(&raw.cost, raw.mission.value, raw.constraints.prefer_low.unwrap_or(false))?;
         validate_constraints(&raw.constraints)?;
 
         let rp = raw.planner;
@@ -874,7 +875,7 @@ fn parse_threat(t: &RawThreat, f: &str, dim: usize) -> Result<Threat> {
 /// Weights: both default to 0.5; if only one is given the other is `1 - it`. Weights that
 /// are negative or do not sum to 1 (within 1e-9) are an error (documented choice: a
 /// silent renormalisation would change what the user asked to minimise).
-fn parse_cost(c: &RawCost, value: f64) -> Result<CostModel> {
+fn parse_cost(c: &RawCost, value: f64, prefer_low: bool) -> Result<CostModel> {
     let (wt, wo) = match (c.w_threat, c.w_fuel) {
         (None, None) => (0.5, 0.5),
         (Some(t), None) => (t, 1.0 - t),
@@ -906,8 +907,16 @@ fn parse_cost(c: &RawCost, value: f64) -> Result<CostModel> {
             c.fuel_per_m_descent.unwrap_or(d.fuel_per_m_descent),
         )?,
         value,
+        w_altitude: if prefer_low {
+            check_non_negative("cost.w_altitude", c.w_altitude.unwrap_or(DEFAULT_W_ALTITUDE))?
+        } else {
+            0.0
+        },
     })
 }
+
+/// `cost.w_altitude` when `constraints.prefer_low = true` and none is given.
+pub const DEFAULT_W_ALTITUDE: f64 = 0.05;
 
 fn validate_constraints(c: &Constraints) -> Result<()> {
     let pos = [

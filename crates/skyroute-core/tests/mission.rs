@@ -223,3 +223,39 @@ fn shortcut_pass_applies_to_every_planner() {
         assert!(skyroute_core::smooth::path_free(&s.world, &short.path.points, s.uav.inflation()), "{name}");
     }
 }
+
+#[test]
+fn prefer_low_trades_length_for_altitude() {
+    // A wall 20 m high across a 3D corridor, with a gap at the side at ground level.
+    let base = r#"
+        [world]
+        bounds = [[0, 40], [0, 30], [0, 30]]
+        [[world.obstacles]]
+        kind = "box"
+        min = [19, 0, 0]
+        max = [21, 22, 20]
+        [mission]
+        start = [2, 4, 10]
+        goal = [38, 4, 10]
+        [cost]
+        fuel_per_m_climb = 0
+        [constraints]
+        h_max = 30
+    "#;
+    let plain = Scenario::from_toml_str(base, None).unwrap();
+    let low = Scenario::from_toml_str(&base.replace("h_max = 30", "h_max = 30\nprefer_low = true"), None).unwrap();
+    assert_eq!(plain.cost.w_altitude, 0.0);
+    assert_eq!(low.cost.w_altitude, skyroute_core::scenario::DEFAULT_W_ALTITUDE);
+    let a = plan(&plain);
+    let b = plan(&low);
+    let top = |p: &skyroute_core::plan::Plan| p.path.points.iter().map(|q| q[2]).fold(0.0, f64::max);
+    // Without the preference the route climbs over the wall; with it, it stays lower
+    // (round the side, through the gap) at the price of a longer route.
+    assert!(top(&a) > 20.0, "{}", top(&a));
+    assert!(top(&b) < top(&a) - 5.0, "{} vs {}", top(&b), top(&a));
+    assert!(b.length > a.length);
+    assert!(b.cost.altitude > 0.0 && a.cost.altitude == 0.0);
+    let total =
+        low.cost.w_threat * b.cost.threat + low.cost.w_fuel * b.cost.fuel + low.cost.w_altitude * b.cost.altitude;
+    assert!((b.cost.total - total).abs() < 1e-9);
+}
