@@ -14,6 +14,7 @@ pub mod apf3d_planes;
 pub mod apf_classic;
 pub mod apf_improved;
 pub mod astar;
+pub mod field;
 pub mod gridplan;
 pub mod hybrid;
 pub mod post;
