@@ -40,13 +40,14 @@
 use super::{apf3d_planes, apf_classic, apf_improved, Deadline};
 use crate::error::{Error, Result};
 use crate::geom::{add, dist, dot, norm, scale, sub, unit, P3};
-use crate::grid::DistanceField;
+use crate::grid::{DistanceField, Grid};
 use crate::params::ParamReader;
 use crate::plan::{Event, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
 use crate::shapes::Shape;
 use crate::threat::Threat;
 use crate::world::World;
+use std::borrow::Cow;
 use std::collections::VecDeque;
 
 // ---------------------------------------------------------------------------------------
@@ -79,6 +80,7 @@ pub struct ObstacleSet<'a> {
     /// Per shape, its bounding box over the first `dim` axes.
     boxes: Vec<(P3, P3)>,
     field: Option<&'a DistanceField>,
+    voxels: Option<VoxelSet<'a>>,
     buckets: Option<Buckets>,
 }
 
@@ -165,7 +167,7 @@ impl Buckets {
 impl<'a> ObstacleSet<'a> {
     /// No obstacle known.
     pub fn empty(dim: usize, inflation: f64) -> Self {
-        ObstacleSet { dim, inflation, shapes: Vec::new(), boxes: Vec::new(), field: None, buckets: None }
+        ObstacleSet { dim, inflation, shapes: Vec::new(), boxes: Vec::new(), field: None, voxels: None, buckets: None }
     }
 
     /// Every obstacle of `world` (the known-environment case): its shapes and, for a grid
@@ -188,6 +190,23 @@ impl<'a> ObstacleSet<'a> {
     /// known part of it).
     pub fn set_field(&mut self, field: Option<&'a DistanceField>) {
         self.field = field;
+    }
+
+    /// Uses (or drops) a set of blocked voxels as one more obstacle, by exact cell-box
+    /// distances ([`VoxelSet`]): a grid world's true map for the collision check of an
+    /// unknown flight, or the voxels sensed so far, grown with [`ObstacleSet::voxels_mut`].
+    pub fn set_voxels(&mut self, voxels: Option<VoxelSet<'a>>) {
+        self.voxels = voxels;
+    }
+
+    /// The voxel obstacle, to mark newly sensed voxels blocked.
+    pub fn voxels_mut(&mut self) -> Option<&mut VoxelSet<'a>> {
+        self.voxels.as_mut()
+    }
+
+    /// The voxel obstacle, if any.
+    pub fn voxels(&self) -> Option<&VoxelSet<'a>> {
+        self.voxels.as_ref()
     }
 
     /// The Lipschitz constant of [`ObstacleSet::clearance`]: 1 for exact distances;
@@ -287,6 +306,14 @@ impl<'a> ObstacleSet<'a> {
                 }
             }
         }
+        if let Some(v) = &self.voxels {
+            if let Some((d, n)) = v.nearest(p, reach) {
+                let c = d - self.inflation;
+                if c <= range {
+                    f(Sample { clearance: c, normal: n });
+                }
+            }
+        }
     }
 
     /// `min(cap, min_i d_i(p) - inflation)`: the clearance at `p`, exact up to `cap`.
@@ -301,6 +328,11 @@ impl<'a> ObstacleSet<'a> {
         });
         if let Some(field) = self.field {
             best = best.min(field.sample(p).0 - self.inflation);
+        }
+        if let Some(v) = &self.voxels {
+            if let Some((d, _)) = v.nearest(p, best + self.inflation) {
+                best = best.min(d - self.inflation);
+            }
         }
         best
     }
@@ -318,7 +350,7 @@ impl<'a> ObstacleSet<'a> {
 
     /// True when the whole segment `a -> b` keeps clearance `>= 0` (it never enters an
     /// inflated obstacle). Certified, not sampled: the clearance is `lip`-Lipschitz
-    /// (`lip = 1` for shapes, `sqrt(dim)` with a distance field), so a segment of length
+    /// (`lip = 1` for shapes and voxels, `sqrt(dim)` with a distance field), so a segment of length
     /// `L` whose end clearances satisfy `c_a + c_b >= lip L` is clear everywhere;
     /// otherwise it is split in two, down to `L / 2^16`, and counted as blocked below
     /// that (conservative).
@@ -345,6 +377,185 @@ impl<'a> ObstacleSet<'a> {
         let cm = self.clearance(m, self.lipschitz() * l + 1.0);
         self.segment_clear_rec(a, ca, m, cm, depth - 1) && self.segment_clear_rec(m, cm, b, cb, depth - 1)
     }
+}
+
+/// Blocked voxels of a grid as one obstacle, by exact distances in the cell-box model of
+/// [`crate::grid`]: a blocked cell is the closed box of edge `resolution` centred on its
+/// node, and the distance at `p` is the Euclidean distance to the nearest such box
+/// (negative inside one: minus the depth below that box's nearest face), with the
+/// outward normal from the box's nearest point. Outside a blocked box the distance is
+/// that of the union of the boxes, so it is 1-Lipschitz and certifies
+/// [`ObstacleSet::segment_clear`] like an analytic shape.
+///
+/// A query visits only the cells within its reach of `p`, in Chebyshev shells of growing
+/// radius around `p`'s cell, and stops at the first shell that cannot hold a nearer box:
+/// O(1) in the number of blocked cells (at most `(2 reach / resolution + 3)^dim` cells,
+/// far fewer next to a wall). The cells can be borrowed (a true map) or owned and grown
+/// one at a time ([`VoxelSet::mark`], the voxels sensed so far).
+///
+/// ```
+/// use skyroute_core::grid::Grid;
+/// use skyroute_core::planners::apf::VoxelSet;
+/// let g = Grid::new(3, [10, 10, 10], [0.0; 3], 1.0);
+/// let mut v = VoxelSet::unknown(&g);
+/// assert!(v.nearest([5.0, 5.0, 5.0], 3.0).is_none());
+/// v.mark(g.index([7, 5, 5])); // its box spans x in [6.5, 7.5]
+/// let (d, n) = v.nearest([5.0, 5.0, 5.0], 3.0).unwrap();
+/// assert!((d - 1.5).abs() < 1e-12 && n == [-1.0, 0.0, 0.0]);
+/// assert!(v.nearest([5.0, 5.0, 5.0], 1.0).is_none()); // beyond the reach
+/// ```
+#[derive(Debug, Clone)]
+pub struct VoxelSet<'a> {
+    dim: usize,
+    size: [usize; 3],
+    origin: P3,
+    resolution: f64,
+    blocked: Cow<'a, [bool]>,
+    /// No cell is blocked (queries return at once).
+    none: bool,
+}
+
+impl<'a> VoxelSet<'a> {
+    /// The blocked cells of `grid`, borrowed.
+    pub fn of_grid(grid: &'a Grid) -> Self {
+        VoxelSet {
+            dim: grid.dim,
+            size: grid.size,
+            origin: grid.origin,
+            resolution: grid.resolution,
+            blocked: Cow::Borrowed(&grid.blocked),
+            none: !grid.blocked.iter().any(|&b| b),
+        }
+    }
+
+    /// No cell blocked yet, with the geometry of `grid` (cell indices are `grid`'s).
+    pub fn unknown(grid: &Grid) -> VoxelSet<'static> {
+        VoxelSet {
+            dim: grid.dim,
+            size: grid.size,
+            origin: grid.origin,
+            resolution: grid.resolution,
+            blocked: Cow::Owned(vec![false; grid.len()]),
+            none: true,
+        }
+    }
+
+    /// Marks cell `index` blocked; true when it was not already (out of range: ignored).
+    pub fn mark(&mut self, index: usize) -> bool {
+        if index >= self.blocked.len() || self.blocked[index] {
+            return false;
+        }
+        self.blocked.to_mut()[index] = true;
+        self.none = false;
+        true
+    }
+
+    /// True when cell `index` is blocked.
+    pub fn is_blocked(&self, index: usize) -> bool {
+        self.blocked.get(index).copied().unwrap_or(false)
+    }
+
+    /// The signed distance from `p` to the nearest blocked cell box and its outward unit
+    /// normal, if a box lies within `reach` of `p` (`None` otherwise; an infinite reach
+    /// searches the whole grid).
+    pub fn nearest(&self, p: P3, reach: f64) -> Option<(f64, P3)> {
+        if self.none || reach.is_nan() || reach < 0.0 {
+            return None;
+        }
+        let dim = self.dim;
+        let r = self.resolution;
+        let h = 0.5 * r;
+        let mut pc = [0i64; 3];
+        let mut n = [1i64; 3];
+        for k in 0..dim {
+            let u = ((p[k] - self.origin[k]) / r).round();
+            pc[k] = if u.is_finite() { u.clamp(-1e15, 1e15) as i64 } else { 0 };
+            n[k] = self.size[k] as i64;
+        }
+        // A cell of shell k is at least (k - 1) * r from p (p lies within its own cell).
+        let shells = if reach.is_finite() { (reach / r).ceil() as i64 + 1 } else { i64::MAX };
+        let mut best: Option<(f64, P3)> = None;
+        let mut best_d = reach;
+        // The first shell that meets the grid (p may lie outside it).
+        let mut k: i64 = (0..dim).map(|a| (-pc[a]).max(pc[a] - (n[a] - 1)).max(0)).max().unwrap_or(0);
+        while k <= shells {
+            if (k - 1).max(0) as f64 * r > best_d {
+                break;
+            }
+            // Past the grid on every side: nothing more to find.
+            if (0..dim).all(|a| pc[a] - k < 0 && pc[a] + k >= n[a]) && k > 0 {
+                break;
+            }
+            let (z0, z1) = if dim == 3 { ((pc[2] - k).max(0), (pc[2] + k).min(n[2] - 1)) } else { (0, 0) };
+            let (y0, y1) = ((pc[1] - k).max(0), (pc[1] + k).min(n[1] - 1));
+            let (x0, x1) = ((pc[0] - k).max(0), (pc[0] + k).min(n[0] - 1));
+            for z in z0..=z1 {
+                let z_face = dim == 3 && (z - pc[2]).abs() == k;
+                for y in y0..=y1 {
+                    let row = (n[0] * (y + n[1] * z)) as usize;
+                    let full = z_face || (y - pc[1]).abs() == k || k == 0;
+                    let mut visit = |x: i64| {
+                        if self.blocked[row + x as usize] {
+                            let q = [
+                                self.origin[0] + x as f64 * r,
+                                self.origin[1] + y as f64 * r,
+                                self.origin[2] + z as f64 * r,
+                            ];
+                            let (d, nrm) = box_distance(p, q, h, dim);
+                            if d < best_d || (best.is_none() && d <= best_d) {
+                                best_d = d;
+                                best = Some((d, nrm));
+                            }
+                        }
+                    };
+                    if full {
+                        for x in x0..=x1 {
+                            visit(x);
+                        }
+                    } else {
+                        for x in [pc[0] - k, pc[0] + k] {
+                            if x >= 0 && x < n[0] {
+                                visit(x);
+                            }
+                        }
+                    }
+                }
+            }
+            k += 1;
+        }
+        best
+    }
+}
+
+/// Signed distance from `p` to the box of half-edge `h` centred on `q`, with the outward
+/// normal (inside: minus the depth below the nearest face, and that face's normal).
+#[inline]
+fn box_distance(p: P3, q: P3, h: f64, dim: usize) -> (f64, P3) {
+    let mut e = [0.0; 3];
+    let mut s = 0.0;
+    for k in 0..dim {
+        let d = p[k] - q[k];
+        let o = d.abs() - h;
+        if o > 0.0 {
+            e[k] = o * d.signum();
+            s += o * o;
+        }
+    }
+    if s > 0.0 {
+        let d = s.sqrt();
+        return (d, [e[0] / d, e[1] / d, e[2] / d]);
+    }
+    // Inside (or on) the box: the nearest face.
+    let mut best = (f64::INFINITY, 0usize);
+    for k in 0..dim {
+        let depth = h - (p[k] - q[k]).abs();
+        if depth < best.0 {
+            best = (depth, k);
+        }
+    }
+    let mut nrm = [0.0; 3];
+    nrm[best.1] = if p[best.1] >= q[best.1] { 1.0 } else { -1.0 };
+    (-best.0, nrm)
 }
 
 /// The smallest clearance (signed distance minus inflation) of a polyline against

@@ -22,9 +22,27 @@
 //! against the true world: touching an obstacle not yet sensed is status `collision`,
 //! reported with the path flown so far.
 //!
+//! **Unknown grid and voxel worlds** (a `world.map`, e.g. a MovingAI map). The UAV senses
+//! by ray casting ([`KnownGrid::sense`]) within the sensor range, at the start and each
+//! time it has moved at least half a cell: a cell a ray crosses is known free, the first
+//! blocked cell a ray meets is known blocked. The known-blocked voxels are one obstacle
+//! for the field ([`VoxelSet`]: the exact distance to the nearest known cell box, found
+//! by scanning only the cells within `rho0 + inflation` of the UAV, so a step costs O(1)
+//! in the number of known cells, and certified moves as for shapes). A* keeps one
+//! [`GridMap`] for the whole flight, with unknown space free, and blocks the nodes of
+//! each newly known voxel in place (`GridMap::set_blocked`, O(1) a node), reusing its
+//! search buffers; a newly known voxel that breaks an edge of the rest of the A* path
+//! being followed triggers a replan from the current node. Every move is checked
+//! against the true map by exact cell-box distances: touching a voxel not yet sensed is
+//! status `collision`. Analytic obstacles in the same world are sensed as above.
+//!
 //! Every vertex carries its source (`apf` or `astar`); `stats.escapes` counts the A*
 //! escapes and `stats.replans` the replans; the events record each trap with its
-//! criterion, each escape's start and end, each replan and each sensed obstacle.
+//! criterion, each escape's start and end, each replan, each sensed obstacle
+//! (`sensed_obstacle`) and each sensing that found new blocked voxels (`sensed_voxels`,
+//! with the counts in its detail). The last event, `search_time`, gives the time spent
+//! in A* apart (known grid built and searched): its detail reads
+//! `replan_time_s=<s> searches=<n> grid_build_s=<s> sense_time_s=<s>`.
 //!
 //! Parameters: those of the APF model flown (see `apf_improved` / `apf3d_planes`), plus
 //!
@@ -62,7 +80,7 @@
 //! assert!(plan.stats.escapes >= 1);
 //! ```
 
-use super::apf::{ApfStepper, ObstacleSet, StepOutcome};
+use super::apf::{ApfStepper, ObstacleSet, StepOutcome, VoxelSet};
 use super::gridplan::{block_outside_band, block_shape, connect_node, grid_inflation};
 use super::Deadline;
 use crate::astar::{GridCost, GridMap, GridSearch, GridSearchOptions, MissionCost, SearchStatus};
@@ -72,8 +90,9 @@ use crate::grid::Grid;
 use crate::params::{ParamReader, Params};
 use crate::plan::{Event, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
-use crate::sensing::KnownShapes;
+use crate::sensing::{KnownGrid, KnownShapes};
 use crate::world::World;
+use std::time::Instant;
 
 /// The hybrid's own parameters (the rest go to the APF model).
 #[derive(Debug, Clone, PartialEq)]
@@ -120,11 +139,11 @@ enum Route {
     Budget(String),
 }
 
-/// The known world for A*: the occupancy grid, its search form, and the search buffers.
+/// The known world for A*: the occupancy grid, its search form (kept in step with the
+/// grid node by node, never rebuilt), and the search buffers.
 struct KnownMap {
     grid: Grid,
     map: GridMap,
-    dirty: bool,
     search: GridSearch,
     opts: GridSearchOptions,
 }
@@ -132,7 +151,66 @@ struct KnownMap {
 impl KnownMap {
     fn new(grid: Grid, opts: GridSearchOptions) -> Result<Self> {
         let map = GridMap::new(&grid)?;
-        Ok(KnownMap { grid, map, dirty: false, search: GridSearch::new(), opts })
+        Ok(KnownMap { grid, map, search: GridSearch::new(), opts })
+    }
+
+    /// Blocks the nodes within `inflation` of `shape` in the grid and the search map.
+    fn block_shape(&mut self, shape: &crate::shapes::Shape, inflation: f64) {
+        if block_shape(&mut self.grid, shape, inflation) == 0 {
+            return;
+        }
+        let (lo, hi) = shape.aabb();
+        let pad = inflation + 1e-9 * self.grid.resolution;
+        let Some((a, b)) =
+            self.grid.node_range([lo[0] - pad, lo[1] - pad, lo[2] - pad], [hi[0] + pad, hi[1] + pad, hi[2] + pad])
+        else {
+            return;
+        };
+        for z in a[2]..=b[2] {
+            for y in a[1]..=b[1] {
+                for x in a[0]..=b[0] {
+                    let c = [x, y, z];
+                    if self.grid.blocked[self.grid.index(c)] {
+                        self.map.set_blocked(c, true);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Blocks the nodes of the newly known voxel `v` of `truth`.
+    fn block_voxel(&mut self, truth: &Grid, v: usize, inflation: f64) {
+        let map = &mut self.map;
+        block_voxel(&mut self.grid, truth, v, inflation, |c| map.set_blocked(c, true));
+    }
+
+    /// Whether the move `a -> b` between neighbouring grid nodes is still allowed on the
+    /// known grid (both ends free and, without corner cutting, every cell of the box it
+    /// spans); `None` when `a` or `b` is not a grid node or they are not neighbours.
+    fn edge_ok(&self, a: P3, b: P3) -> Option<bool> {
+        let g = &self.grid;
+        let node = |p: P3| g.node_of(p).filter(|&c| dist(g.point(c), p) <= 1e-9 * g.resolution);
+        let (ca, cb) = (node(a)?, node(b)?);
+        if (0..3).any(|k| ca[k].abs_diff(cb[k]) > 1) {
+            return None;
+        }
+        if g.blocked[g.index(ca)] || g.blocked[g.index(cb)] {
+            return Some(false);
+        }
+        if !self.opts.corner_cutting {
+            let lo = [ca[0].min(cb[0]), ca[1].min(cb[1]), ca[2].min(cb[2])];
+            let hi = [ca[0].max(cb[0]), ca[1].max(cb[1]), ca[2].max(cb[2])];
+            for z in lo[2]..=hi[2] {
+                for y in lo[1]..=hi[1] {
+                    for x in lo[0]..=hi[0] {
+                        if g.blocked[g.index([x, y, z])] {
+                            return Some(false);
+                        }
+                    }
+                }
+            }
+        }
+        Some(true)
     }
 
     /// A* from `from` to the goal on the known grid.
@@ -144,10 +222,6 @@ impl KnownMap {
         from: P3,
         expansions: &mut u64,
     ) -> Result<Route> {
-        if self.dirty {
-            self.map = GridMap::new(&self.grid)?;
-            self.dirty = false;
-        }
         let Some(s) = connect_node(&self.grid, obs, from) else {
             return Ok(Route::NoPath(format!("no free grid node connects to {:?}", &from[..scn.world.dim])));
         };
@@ -182,12 +256,89 @@ impl KnownMap {
     }
 }
 
+/// Blocks the nodes of `grid` that the known voxel `v` of `truth` blocks, as
+/// [`Grid::rasterise`] would: the node whose nearest map cell is `v`, and every node
+/// within `inflation` of `v`'s cell box (exact distance). Calls `on_block` with each
+/// node it newly blocks.
+fn block_voxel(grid: &mut Grid, truth: &Grid, v: usize, inflation: f64, mut on_block: impl FnMut([usize; 3])) {
+    let cv = truth.coord(v);
+    let q = truth.point(cv);
+    let h = 0.5 * truth.resolution;
+    let pad = h + inflation + 1e-9 * grid.resolution;
+    let Some((a, b)) = grid.node_range([q[0] - pad, q[1] - pad, q[2] - pad], [q[0] + pad, q[1] + pad, q[2] + pad])
+    else {
+        return;
+    };
+    for z in a[2]..=b[2] {
+        for y in a[1]..=b[1] {
+            for x in a[0]..=b[0] {
+                let c = [x, y, z];
+                let i = grid.index(c);
+                if grid.blocked[i] {
+                    continue;
+                }
+                let p = grid.point(c);
+                let d2: f64 = (0..grid.dim).map(|k| ((p[k] - q[k]).abs() - h).max(0.0).powi(2)).sum();
+                if d2.sqrt() < inflation || truth.node_of(p) == Some(cv) {
+                    grid.blocked[i] = true;
+                    on_block(c);
+                }
+            }
+        }
+    }
+}
+
+/// Blocks the nodes of `grid` that lie outside the map `truth` (as [`Grid::rasterise`]
+/// does); a no-op when the map covers the grid.
+fn block_outside_map(grid: &mut Grid, truth: &Grid) {
+    let covered = (0..grid.dim).all(|k| {
+        let h = 0.5 * truth.resolution;
+        let lo = truth.origin[k] - h;
+        let hi = truth.origin[k] + (truth.size[k] as f64 - 0.5) * truth.resolution;
+        grid.origin[k] >= lo && grid.origin[k] + (grid.size[k] - 1) as f64 * grid.resolution < hi
+    });
+    if covered {
+        return;
+    }
+    for i in 0..grid.len() {
+        if !grid.blocked[i] && truth.node_of(grid.point(grid.coord(i))).is_none() {
+            grid.blocked[i] = true;
+        }
+    }
+}
+
+/// Sensing of an unknown grid world: what the rays have found so far.
+struct VoxelSensing<'a> {
+    truth: &'a Grid,
+    known: KnownGrid,
+    range: f64,
+    /// Where the rays were last cast from.
+    last: Option<P3>,
+    /// The known blocked voxels (indices of `truth`), in the order sensed.
+    order: Vec<usize>,
+}
+
+/// What a sensing found new.
+#[derive(Debug, Clone, Copy, Default)]
+struct Sensed {
+    shapes: bool,
+    voxels: bool,
+}
+
+impl Sensed {
+    fn any(&self) -> bool {
+        self.shapes || self.voxels
+    }
+}
+
 /// The state of one hybrid flight.
 struct Flight<'a> {
     scn: &'a Scenario,
     truth: ObstacleSet<'a>,
     known: ObstacleSet<'a>,
     sensed: Option<(KnownShapes, f64)>,
+    /// Ray-cast sensing of the voxel map (an unknown grid world).
+    voxels: Option<VoxelSensing<'a>>,
     /// The inflation the known grid is rasterised with ([`certified_inflation`]).
     grid_inflation: f64,
     /// The world A*'s costs read (threats; obstacles are in the grid).
@@ -203,6 +354,11 @@ struct Flight<'a> {
     /// Moves taken (APF steps and A* nodes), for the budget.
     moves: u64,
     max_moves: u64,
+    /// Time in A* (known grid built, searches), in sensing, and the number of searches.
+    route_s: f64,
+    grid_build_s: f64,
+    sense_s: f64,
+    searches: u64,
 }
 
 /// How a leg of the flight ended.
@@ -213,8 +369,15 @@ enum End {
 }
 
 impl<'a> Flight<'a> {
-    /// Senses from the current position; returns true when something new became known.
-    fn sense(&mut self, at: P3) -> bool {
+    /// Senses from the current position: what became known.
+    fn sense(&mut self, at: P3) -> Sensed {
+        let shapes = self.sense_shapes(at);
+        let voxels = self.sense_voxels(at);
+        Sensed { shapes, voxels }
+    }
+
+    /// Analytic obstacles; true when one became known.
+    fn sense_shapes(&mut self, at: P3) -> bool {
         let Some((known, range)) = self.sensed.as_mut() else { return false };
         let new = known.sense(&self.scn.world, at, *range);
         if new.is_empty() {
@@ -224,9 +387,7 @@ impl<'a> Flight<'a> {
             let s = &self.scn.world.obstacles[i];
             self.known.push(s);
             if let Some(m) = self.map.as_mut() {
-                if block_shape(&mut m.grid, s, self.grid_inflation) > 0 {
-                    m.dirty = true;
-                }
+                m.block_shape(s, self.grid_inflation);
             }
             let mut e = Event::new(self.plan.stats.steps, "sensed_obstacle");
             e.position = Some(at);
@@ -237,29 +398,96 @@ impl<'a> Flight<'a> {
         true
     }
 
+    /// The voxel map, by ray casting, once the UAV has moved half a cell since the last
+    /// cast; true when a blocked voxel became known.
+    fn sense_voxels(&mut self, at: P3) -> bool {
+        let Some(vs) = self.voxels.as_mut() else { return false };
+        if vs.last.is_some_and(|l| dist(l, at) < 0.5 * vs.truth.resolution - 1e-9) {
+            return false;
+        }
+        let t0 = Instant::now();
+        vs.last = Some(at);
+        let new = vs.known.sense(vs.truth, at, vs.range);
+        if !new.is_empty() {
+            if let Some(kv) = self.known.voxels_mut() {
+                for &v in &new {
+                    kv.mark(v);
+                }
+            }
+            if let Some(m) = self.map.as_mut() {
+                for &v in &new {
+                    m.block_voxel(vs.truth, v, self.grid_inflation);
+                }
+            }
+            vs.order.extend_from_slice(&new);
+            let mut e = Event::new(self.plan.stats.steps, "sensed_voxels");
+            e.position = Some(at);
+            e.detail = Some(format!("{} voxels newly known blocked ({} known in all)", new.len(), vs.order.len()));
+            self.plan.events.push(e);
+        }
+        self.sense_s += t0.elapsed().as_secs_f64();
+        !new.is_empty()
+    }
+
+    /// True when the rest of an A* route, from `q` on, is no longer valid on the known
+    /// world: an edge through a newly known voxel (checked on the grid, O(1) an edge) or
+    /// a segment into a newly known shape.
+    fn rest_blocked(&self, q: P3, rest: &[P3], sensed: Sensed) -> bool {
+        let mut prev = q;
+        for &b in rest {
+            let a = prev;
+            prev = b;
+            if sensed.voxels {
+                match self.map.as_ref().and_then(|m| m.edge_ok(a, b)) {
+                    Some(false) => return true,
+                    Some(true) if !sensed.shapes => continue,
+                    _ => {}
+                }
+            }
+            if !self.known.segment_clear(a, b) {
+                return true;
+            }
+        }
+        false
+    }
+
     /// A* from `from` to the goal on the known grid (built on first use).
     fn route(&mut self, from: P3) -> Result<Route> {
+        let t0 = Instant::now();
         if self.map.is_none() {
             let world = &self.scn.world;
-            let mut g = match &self.sensed {
-                None => Grid::rasterise(world, self.grid_inflation)?,
-                Some((known, _)) => {
-                    let mut empty = world.clone();
-                    empty.obstacles.clear();
-                    let mut g = Grid::rasterise(&empty, self.grid_inflation)?;
-                    for &i in &known.order {
-                        block_shape(&mut g, &world.obstacles[i], self.grid_inflation);
-                    }
-                    g
+            let mut g = if self.sensed.is_none() && self.voxels.is_none() {
+                Grid::rasterise(world, self.grid_inflation)?
+            } else {
+                // Only what is known: the sensed shapes and voxels on an empty grid.
+                let mut empty = world.clone();
+                empty.obstacles.clear();
+                if self.voxels.is_some() {
+                    empty.map = None;
                 }
+                let mut g = Grid::rasterise(&empty, self.grid_inflation)?;
+                for &i in self.sensed.iter().flat_map(|(k, _)| &k.order) {
+                    block_shape(&mut g, &world.obstacles[i], self.grid_inflation);
+                }
+                if let Some(vs) = &self.voxels {
+                    block_outside_map(&mut g, vs.truth);
+                    for &v in &vs.order {
+                        block_voxel(&mut g, vs.truth, v, self.grid_inflation, |_| {});
+                    }
+                }
+                g
             };
             block_outside_band(&mut g, self.scn);
             self.map = Some(KnownMap::new(g, self.opts)?);
+            self.grid_build_s += t0.elapsed().as_secs_f64();
         }
-        match self.map.as_mut() {
+        let out = match self.map.as_mut() {
             Some(map) => map.route(self.scn, &self.cost_world, &self.known, from, &mut self.plan.stats.expansions),
             None => Ok(Route::NoPath("no known grid".into())),
-        }
+        };
+        self.searches += 1;
+        self.route_s += t0.elapsed().as_secs_f64();
+        out
     }
 
     fn event(&mut self, kind: &str, at: P3, detail: Option<String>) {
@@ -268,6 +496,13 @@ impl<'a> Flight<'a> {
         e.detail = detail;
         if let (Some((known, _)), "replan" | "escape_started") = (&self.sensed, kind) {
             e.obstacles = Some(known.order.clone());
+        }
+        if let (Some(vs), "replan" | "escape_started") = (&self.voxels, kind) {
+            let n = vs.order.len();
+            e.detail = Some(match e.detail.take() {
+                Some(d) => format!("{d}; {n} voxels known blocked"),
+                None => format!("{n} voxels known blocked"),
+            });
         }
         self.plan.events.push(e);
     }
@@ -311,29 +546,23 @@ impl<'a> Flight<'a> {
             if let Some(end) = self.fly_to(q, Source::Astar) {
                 return Ok((end, q));
             }
-            if self.sense(q) {
-                let rest_blocked = std::iter::once(q)
-                    .chain(route[i + 1..].iter().copied())
-                    .collect::<Vec<_>>()
-                    .windows(2)
-                    .any(|w| !self.known.segment_clear(w[0], w[1]));
-                if rest_blocked {
-                    self.plan.stats.replans += 1;
-                    self.event("replan", q, Some("a newly sensed obstacle blocks the A* path".into()));
-                    match self.route(q)? {
-                        Route::Found(r) => {
-                            route = r;
-                            i = 0;
-                            continue;
-                        }
-                        Route::NoPath(why) => {
-                            self.event("infeasible", q, Some(why));
-                            return Ok((End::Done(Status::Infeasible), q));
-                        }
-                        Route::Budget(why) => {
-                            self.event("timeout", q, Some(why));
-                            return Ok((End::Done(Status::Timeout), q));
-                        }
+            let sensed = self.sense(q);
+            if sensed.any() && self.rest_blocked(q, &route[i + 1..], sensed) {
+                self.plan.stats.replans += 1;
+                self.event("replan", q, Some("a newly sensed obstacle blocks the A* path".into()));
+                match self.route(q)? {
+                    Route::Found(r) => {
+                        route = r;
+                        i = 0;
+                        continue;
+                    }
+                    Route::NoPath(why) => {
+                        self.event("infeasible", q, Some(why));
+                        return Ok((End::Done(Status::Infeasible), q));
+                    }
+                    Route::Budget(why) => {
+                        self.event("timeout", q, Some(why));
+                        return Ok((End::Done(Status::Timeout), q));
                     }
                 }
             }
@@ -365,17 +594,22 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
     let grid_infl = grid_inflation(world, infl, hp.corner_cutting);
     let truth = ObstacleSet::from_world(world, infl)?;
     let n = world.obstacles.len();
-    let (known, sensed) = match scn.uav.sensor_range {
-        None => (truth.clone(), None),
+    let mut truth = truth;
+    let (known, sensed, voxels) = match scn.uav.sensor_range {
+        None => (truth.clone(), None, None),
         Some(range) => {
-            if world.map.is_some() {
-                return Err(Error::invalid(
-                    "uav.sensor_range",
-                    range,
-                    "unknown environments are supported on analytic worlds; a voxel map (world.map) is flown known",
-                ));
+            if !(range.is_finite() && range > 0.0) {
+                return Err(Error::invalid("uav.sensor_range", range, "must be a finite number > 0"));
             }
-            (ObstacleSet::empty(world.dim, infl), Some((KnownShapes::new(n), range)))
+            let mut known = ObstacleSet::empty(world.dim, infl);
+            let voxels = world.map.as_deref().map(|m| {
+                // The truth by exact cell boxes, the same distance the known voxels use.
+                truth.set_field(None);
+                truth.set_voxels(Some(VoxelSet::of_grid(m)));
+                known.set_voxels(Some(VoxelSet::unknown(m)));
+                VoxelSensing { truth: m, known: KnownGrid::new(m), range, last: None, order: Vec::new() }
+            });
+            (known, Some((KnownShapes::new(n), range)), voxels)
         }
     };
     let opts = GridSearchOptions {
@@ -393,6 +627,7 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
         truth,
         known,
         sensed,
+        voxels,
         grid_inflation: grid_infl,
         cost_world,
         map: None,
@@ -403,6 +638,10 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
         deadline: Deadline::from_secs(cfg.deadline_s),
         moves: 0,
         max_moves,
+        route_s: 0.0,
+        grid_build_s: 0.0,
+        sense_s: 0.0,
+        searches: 0,
     };
     let d_exit0 = hp.d_exit.unwrap_or(apf.common.rho0 + apf.common.step);
     let mut d_exit = d_exit0;
@@ -473,6 +712,12 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
             }
         }
     };
+    let mut e = Event::new(apf.steps(), "search_time");
+    e.detail = Some(format!(
+        "replan_time_s={:.6e} searches={} grid_build_s={:.6e} sense_time_s={:.6e}",
+        f.route_s, f.searches, f.grid_build_s, f.sense_s
+    ));
+    f.plan.events.push(e);
     let mut plan = f.plan;
     plan.status = status;
     plan.stats.steps = apf.steps();
