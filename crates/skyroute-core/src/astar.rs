@@ -760,6 +760,24 @@ impl GridSearch {
     pub fn new() -> Self {
         Self::default()
     }
+
+    /// Buffers sized for searches on `map`, allocated zeroed: the memory pages are only
+    /// touched where a search goes, so a local search on a large map (the hybrid's
+    /// escapes and replans on a MovingAI map) does not pay for initialising every node.
+    /// Unseen nodes' `g` and parent are never read (the generation stamp says what is
+    /// seen), so zero is as good as any value.
+    pub fn for_map(map: &GridMap) -> Self {
+        let n = map.free.len();
+        GridSearch {
+            astar: AStar {
+                stamp: vec![0; n],
+                g: vec![0.0; n],
+                parent: vec![0; n],
+                generation: 0,
+                heap: MinHeap::default(),
+            },
+        }
+    }
 }
 
 /// What a grid edge costs.
