@@ -197,13 +197,15 @@ impl KnownGrid {
                 t_next[k] = (u[k] - cell[k] as f64) / -dir[k];
             }
         }
+        // The flat index walks with the cell: one stride per axis step.
+        let stride = [1i64, self.size[0] as i64, (self.size[0] * self.size[1]) as i64];
+        if (0..dim).any(|k| cell[k] < 0 || cell[k] >= self.size[k] as i64) {
+            return;
+        }
+        let mut idx = (cell[0] + stride[1] * cell[1] + stride[2] * cell[2]) as usize;
         // Each iteration moves one cell; a ray crosses at most 3 * (range / r + 1) cells.
         let max_iter = 3 * (tmax_total as usize + 2);
         for _ in 0..max_iter {
-            if (0..dim).any(|k| cell[k] < 0 || cell[k] >= self.size[k] as i64) {
-                return;
-            }
-            let idx = truth.index([cell[0] as usize, cell[1] as usize, cell[2] as usize]);
             if truth.blocked[idx] {
                 if self.state[idx] != BLOCKED {
                     self.state[idx] = BLOCKED;
@@ -222,6 +224,10 @@ impl KnownGrid {
                 return;
             }
             cell[k] += step[k];
+            if cell[k] < 0 || cell[k] >= self.size[k] as i64 {
+                return;
+            }
+            idx = (idx as i64 + step[k] * stride[k]) as usize;
             t_next[k] += t_delta[k];
         }
     }

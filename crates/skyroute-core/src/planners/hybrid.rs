@@ -151,7 +151,8 @@ struct KnownMap {
 impl KnownMap {
     fn new(grid: Grid, opts: GridSearchOptions) -> Result<Self> {
         let map = GridMap::new(&grid)?;
-        Ok(KnownMap { grid, map, search: GridSearch::new(), opts })
+        let search = GridSearch::for_map(&map);
+        Ok(KnownMap { grid, map, search, opts })
     }
 
     /// Blocks the nodes within `inflation` of `shape` in the grid and the search map.
@@ -286,6 +287,17 @@ fn block_voxel(grid: &mut Grid, truth: &Grid, v: usize, inflation: f64, mut on_b
             }
         }
     }
+}
+
+/// True when [`Grid::rasterise`] of `world` puts its nodes exactly on the nodes of `m`.
+fn same_lattice(world: &World, m: &Grid) -> bool {
+    m.dim == world.dim
+        && m.resolution == world.resolution
+        && (0..world.dim).all(|k| {
+            let [lo, hi] = world.bounds[k];
+            let n = ((hi - lo) / world.resolution + 1e-9).floor() + 1.0;
+            lo == m.origin[k] && n == m.size[k] as f64
+        })
 }
 
 /// Blocks the nodes of `grid` that lie outside the map `truth` (as [`Grid::rasterise`]
@@ -457,7 +469,13 @@ impl<'a> Flight<'a> {
         if self.map.is_none() {
             let world = &self.scn.world;
             let mut g = if self.sensed.is_none() && self.voxels.is_none() {
-                Grid::rasterise(world, self.grid_inflation)?
+                match world.map.as_deref() {
+                    // The map itself is the grid rasterise would give (a copy, no field).
+                    Some(m) if world.obstacles.is_empty() && self.grid_inflation == 0.0 && same_lattice(world, m) => {
+                        m.clone()
+                    }
+                    _ => Grid::rasterise(world, self.grid_inflation)?,
+                }
             } else {
                 // Only what is known: the sensed shapes and voxels on an empty grid.
                 let mut empty = world.clone();
