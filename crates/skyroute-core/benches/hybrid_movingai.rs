@@ -1,17 +1,22 @@
 //! The hybrid on the MovingAI 3D (Warframe) maps: a seeded sample of problems per map,
-//! flown by a point UAV in a known environment. Reports success over the solvable
-//! problems, path length relative to the file's optimal length, and time, side by side
-//! with grid A* on the same scenarios.
+//! flown by a point UAV, in a known environment and in an unknown one (the UAV starts
+//! knowing nothing of the map and senses by ray casting within `range` metres). Reports
+//! success over the solvable problems, path length relative to the file's optimal
+//! length, time (median, p95), and for the hybrid the median time spent in A* (known
+//! grid built, searches and replans) apart, side by side with grid A* on the full map.
+//! Failures are listed by status on stderr.
 //!
-//! `cargo bench -p skyroute-core --bench hybrid_movingai [-- N MAP...]`
-//! (default: 500 problems of Simple and Complex; A1, 896 x 390 x 255 voxels, on request).
+//! `cargo bench -p skyroute-core --bench hybrid_movingai [-- N [range=R] MAP...]`
+//! (default: 500 problems of Simple and Complex, sensor range 10 m; A1, 896 x 390 x 255
+//! voxels, on request).
 
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use skyroute_core::movingai::load_scenarios;
-use skyroute_core::plan::Status;
+use skyroute_core::plan::{Plan, Status};
 use skyroute_core::planners;
 use skyroute_core::scenario::{PlannerConfig, Scenario};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -19,21 +24,37 @@ fn dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/benchmarks/movingai/3d")
 }
 
-fn median(v: &mut [f64]) -> f64 {
+/// The `q`-quantile (nearest rank) of `v`, sorted in place.
+fn quantile(v: &mut [f64], q: f64) -> f64 {
     v.sort_by(f64::total_cmp);
     if v.is_empty() {
         f64::NAN
     } else {
-        v[v.len() / 2]
+        v[((v.len() as f64 * q) as usize).min(v.len() - 1)]
     }
+}
+
+/// The hybrid's time in A* (its `search_time` event), seconds.
+fn replan_time_s(p: &Plan) -> Option<f64> {
+    let d = p.events.iter().find(|e| e.kind == "search_time")?.detail.as_deref()?;
+    d.split_whitespace().find_map(|t| t.strip_prefix("replan_time_s="))?.parse().ok()
 }
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
-    let n: usize = args.first().and_then(|a| a.parse().ok()).unwrap_or(500);
-    let maps: Vec<String> = if args.len() > 1 { args[1..].to_vec() } else { vec!["Simple".into(), "Complex".into()] };
-    println!("| map | planner | problems | solvable | success (solvable) | length / optimal | median ms | p95 ms | replan ms |");
-    println!("|---|---|---|---|---|---|---|---|---|");
+    let range: f64 =
+        args.iter().find_map(|a| a.strip_prefix("range=")).map_or(10.0, |r| r.parse().expect("range=R metres"));
+    let pos: Vec<&String> = args.iter().filter(|a| !a.contains('=')).collect();
+    let n: usize = pos.first().and_then(|a| a.parse().ok()).unwrap_or(500);
+    let maps: Vec<String> = if pos.len() > 1 {
+        pos[1..].iter().map(|s| s.to_string()).collect()
+    } else {
+        vec!["Simple".into(), "Complex".into()]
+    };
+    println!(
+        "| map | planner | environment | problems | solvable | success (solvable) | length / optimal | median ms | p95 ms | median A* ms |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     for name in maps {
         let map = dir().join(format!("{name}.3dmap"));
         let t0 = Instant::now();
@@ -54,35 +75,53 @@ fn main() {
             p0.goal
         );
         let base = Scenario::from_toml_str(&text, None).expect("scenario");
+        // The distance field the known flights use, computed once for the map (cached).
+        if let Some(m) = &base.world.map {
+            m.distance_field();
+        }
         let load_s = t0.elapsed().as_secs_f64();
-        for planner in ["astar", "hybrid"] {
+        for (planner, sensor) in [("astar", None), ("hybrid", None), ("hybrid", Some(range))] {
             let cfg = PlannerConfig::named(planner);
-            let (mut solvable, mut ok, mut ratio, mut times) = (0usize, 0usize, Vec::new(), Vec::new());
-            for p in &problems {
+            let (mut solvable, mut ok, mut ratio, mut times, mut astar_ms) = (0usize, 0usize, vec![], vec![], vec![]);
+            let mut failures: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
+            for (k, p) in problems.iter().enumerate() {
                 let mut scn = base.clone();
                 scn.start = [p.start[0] as f64, p.start[1] as f64, p.start[2] as f64];
                 scn.goal = [p.goal[0] as f64, p.goal[1] as f64, p.goal[2] as f64];
+                scn.uav.sensor_range = sensor;
                 let t = Instant::now();
                 let plan = planners::plan(&scn, &cfg).expect("plan");
                 times.push(1e3 * t.elapsed().as_secs_f64());
+                if let Some(s) = replan_time_s(&plan) {
+                    astar_ms.push(1e3 * s);
+                }
                 if p.optimal > 0.0 {
                     solvable += 1;
                     if plan.status == Status::Exact {
                         ok += 1;
                         ratio.push(plan.length / p.optimal);
+                    } else {
+                        failures.entry(plan.status.as_str()).or_default().push(k);
                     }
                 }
             }
             let mean_ratio = ratio.iter().sum::<f64>() / ratio.len().max(1) as f64;
-            let mut sorted = times.clone();
-            let med = median(&mut sorted);
-            let p95 = sorted[(sorted.len() * 95 / 100).min(sorted.len() - 1)];
+            let med = quantile(&mut times, 0.5);
+            let p95 = quantile(&mut times, 0.95);
+            let env = match sensor {
+                None => "known".to_string(),
+                Some(r) => format!("unknown, {r} m"),
+            };
+            let a = if planner == "hybrid" { format!("{:.2}", quantile(&mut astar_ms, 0.5)) } else { "(all)".into() };
             println!(
-                "| {name} | {planner} | {} | {solvable} | {:.1}% | {mean_ratio:.4} | {med:.2} | {p95:.2} | n/a (known) |",
+                "| {name} | {planner} | {env} | {} | {solvable} | {:.1}% | {mean_ratio:.4} | {med:.2} | {p95:.2} | {a} |",
                 problems.len(),
                 100.0 * ok as f64 / solvable.max(1) as f64
             );
+            for (status, ks) in &failures {
+                eprintln!("{name} {planner} {env}: {} x {status}: problems {:?}", ks.len(), &ks[..ks.len().min(20)]);
+            }
         }
-        eprintln!("{name}: map {sx}x{sy}x{sz} loaded in {load_s:.2} s");
+        eprintln!("{name}: map {sx}x{sy}x{sz} loaded (and its distance field) in {load_s:.2} s");
     }
 }
