@@ -53,6 +53,16 @@ def test_plan_params_and_seed(
     assert "timeout" in capsys.readouterr().out
 
 
+def test_plan_summary_lists_events(scenarios_dir: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert (
+        main(["plan", str(scenarios_dir / "traps" / "u_trap.toml"), "--planner", "apf_classic"])
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "status:  local_minimum" in out
+    assert "events:  " in out and "local_minimum x1" in out
+
+
 def test_parse_param() -> None:
     assert parse_param("a=1") == ("a", 1)
     assert parse_param("a=1.5") == ("a", 1.5)

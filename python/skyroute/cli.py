@@ -52,18 +52,23 @@ def parse_param(text: str) -> tuple[str, bool | int | float | str]:
 def _summary(plan: skyroute.Plan) -> str:
     c = plan.cost
     t = float(plan.stats.get("time_s", 0.0))
-    return "\n".join(
-        [
-            f"planner: {plan.planner}",
-            f"status:  {plan.status}",
-            f"length:  {plan.length:.2f} m ({len(plan.path)} vertices)",
-            "cost:    "
-            + ", ".join(
-                f"{k} {c[k]:.4g}" for k in ("threat", "fuel", "total", "objective") if k in c
-            ),
-            f"time:    {t * 1e3:.2f} ms",
-        ]
-    )
+    lines = [
+        f"planner: {plan.planner}",
+        f"status:  {plan.status}",
+        f"length:  {plan.length:.2f} m ({len(plan.path)} vertices)",
+        "cost:    "
+        + ", ".join(f"{k} {c[k]:.4g}" for k in ("threat", "fuel", "total", "objective") if k in c),
+        f"time:    {t * 1e3:.2f} ms",
+    ]
+    broken = [ch["name"] for ch in plan.constraints if not ch.get("ok", True)]
+    if broken:
+        lines.append(f"constraints violated: {', '.join(broken)}")
+    if plan.events:
+        kinds: dict[str, int] = {}
+        for e in plan.events:
+            kinds[str(e.get("kind"))] = kinds.get(str(e.get("kind")), 0) + 1
+        lines.append("events:  " + ", ".join(f"{k} x{n}" for k, n in kinds.items()))
+    return "\n".join(lines)
 
 
 def _write_outputs(plan: skyroute.Plan, out: Path | None, png: Path | None) -> None:
