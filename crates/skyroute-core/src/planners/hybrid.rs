@@ -463,6 +463,46 @@ impl<'a> Flight<'a> {
         false
     }
 
+    /// A* from the trap `at` to the goal; when the trap sits in a pocket the grid cannot
+    /// leave (the field flies with the exact inflation, the grid keeps a certified one,
+    /// so a narrow gap the UAV slipped through may be closed on the grid), the UAV backs
+    /// out along the path it flew (safe: flown) to the latest vertex from which A* finds
+    /// a way, at most 64 tries, vertices at least two cells apart.
+    fn route_or_backtrack(&mut self, at: P3) -> Result<Route> {
+        let first = self.route(at)?;
+        let Route::NoPath(why) = first else { return Ok(first) };
+        let spacing = 2.0 * self.scn.world.resolution;
+        let mut back: Vec<P3> = Vec::new();
+        let mut last_try = at;
+        let mut tries = 0;
+        for k in (0..self.path.len().saturating_sub(1)).rev() {
+            let q = self.path[k];
+            back.push(q);
+            if dist(q, last_try) < spacing && k > 0 {
+                continue;
+            }
+            last_try = q;
+            tries += 1;
+            if tries > 64 {
+                break;
+            }
+            match self.route(q)? {
+                Route::Found(r) => {
+                    self.event(
+                        "backtrack",
+                        at,
+                        Some(format!("backing out {} flown vertices to {:?}", back.len(), &q[..self.scn.world.dim])),
+                    );
+                    back.extend(r);
+                    return Ok(Route::Found(back));
+                }
+                Route::Budget(b) => return Ok(Route::Budget(b)),
+                Route::NoPath(_) => {}
+            }
+        }
+        Ok(Route::NoPath(why))
+    }
+
     /// A* from `from` to the goal on the known grid (built on first use).
     fn route(&mut self, from: P3) -> Result<Route> {
         let t0 = Instant::now();
@@ -701,7 +741,7 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
                 }
                 traps.push(at);
                 f.plan.stats.escapes += 1;
-                let route = match f.route(at)? {
+                let route = match f.route_or_backtrack(at)? {
                     Route::Found(r) => r,
                     Route::NoPath(why) => {
                         f.event("infeasible", at, Some(why));
