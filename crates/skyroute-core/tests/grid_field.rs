@@ -69,8 +69,8 @@ fn distance_field_agrees_with_analytic_shapes_within_a_cell() {
         }
         for _ in 0..2000 {
             let mut p = [0.0; 3];
-            for k in 0..w.dim {
-                p[k] = rng.random_range(w.bounds[k][0]..w.bounds[k][1]);
+            for (x, b) in p.iter_mut().zip(&w.bounds).take(w.dim) {
+                *x = rng.random_range(b[0]..b[1]);
             }
             let (d, grad) = f.sample(p);
             let want = w.clearance(p);
@@ -159,9 +159,9 @@ fn threat_grid_sums_the_densities() {
     let g = Grid::rasterise(&w, 0.0).unwrap();
     let t = g.threat_density(&w);
     assert_eq!(t.len(), g.len());
-    for i in 0..g.len() {
+    for (i, ti) in t.iter().enumerate() {
         let want = w.threat_density(g.point(g.coord(i)));
-        assert!((t[i] - want).abs() < 1e-12);
+        assert!((ti - want).abs() < 1e-12);
     }
     assert!(t.iter().any(|&v| v > 1.0));
 }
