@@ -3,7 +3,9 @@
 //! knowing nothing of the map and senses by ray casting within `range` metres). Reports
 //! success over the solvable problems, path length relative to the file's optimal
 //! length, time (median, p95), and for the hybrid the median time spent in A* (known
-//! grid built, searches and replans) apart, side by side with grid A* on the full map.
+//! grid built, searches and replans) apart, over all flights and over the flights that
+//! searched at all, and the median time spent sensing (ray casting), side by side with
+//! grid A* on the full map. Length / optimal is the mean over the successes.
 //! Failures are listed by status on stderr.
 //!
 //! `cargo bench -p skyroute-core --bench hybrid_movingai [-- N [range=R] MAP...]`
@@ -34,10 +36,11 @@ fn quantile(v: &mut [f64], q: f64) -> f64 {
     }
 }
 
-/// The hybrid's time in A* (its `search_time` event), seconds.
-fn replan_time_s(p: &Plan) -> Option<f64> {
+/// A number of the hybrid's `search_time` event (`replan_time_s`, `searches`,
+/// `sense_time_s`, ...).
+fn search_time(p: &Plan, key: &str) -> Option<f64> {
     let d = p.events.iter().find(|e| e.kind == "search_time")?.detail.as_deref()?;
-    d.split_whitespace().find_map(|t| t.strip_prefix("replan_time_s="))?.parse().ok()
+    d.split_whitespace().find_map(|t| t.strip_prefix(key)?.strip_prefix('='))?.parse().ok()
 }
 
 fn main() {
@@ -52,9 +55,9 @@ fn main() {
         vec!["Simple".into(), "Complex".into()]
     };
     println!(
-        "| map | planner | environment | problems | solvable | success (solvable) | length / optimal | median ms | p95 ms | median A* ms |"
+        "| map | planner | environment | problems | solvable | success (solvable) | length / optimal | median ms | p95 ms | median A* ms | median A* ms, flights that searched (n) | median sensing ms |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     for name in maps {
         let map = dir().join(format!("{name}.3dmap"));
         let t0 = Instant::now();
@@ -83,6 +86,7 @@ fn main() {
         for (planner, sensor) in [("astar", None), ("hybrid", None), ("hybrid", Some(range))] {
             let cfg = PlannerConfig::named(planner);
             let (mut solvable, mut ok, mut ratio, mut times, mut astar_ms) = (0usize, 0usize, vec![], vec![], vec![]);
+            let (mut astar_searched_ms, mut sense_ms) = (vec![], vec![]);
             let mut failures: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
             for (k, p) in problems.iter().enumerate() {
                 let mut scn = base.clone();
@@ -92,8 +96,14 @@ fn main() {
                 let t = Instant::now();
                 let plan = planners::plan(&scn, &cfg).expect("plan");
                 times.push(1e3 * t.elapsed().as_secs_f64());
-                if let Some(s) = replan_time_s(&plan) {
+                if let Some(s) = search_time(&plan, "replan_time_s") {
                     astar_ms.push(1e3 * s);
+                    if search_time(&plan, "searches").is_some_and(|n| n > 0.0) {
+                        astar_searched_ms.push(1e3 * s);
+                    }
+                }
+                if let Some(s) = search_time(&plan, "sense_time_s") {
+                    sense_ms.push(1e3 * s);
                 }
                 if p.optimal > 0.0 {
                     solvable += 1;
@@ -112,9 +122,18 @@ fn main() {
                 None => "known".to_string(),
                 Some(r) => format!("unknown, {r} m"),
             };
-            let a = if planner == "hybrid" { format!("{:.2}", quantile(&mut astar_ms, 0.5)) } else { "(all)".into() };
+            let (a, a_searched, sensing) = if planner == "hybrid" {
+                let searched = astar_searched_ms.len();
+                (
+                    format!("{:.2}", quantile(&mut astar_ms, 0.5)),
+                    format!("{:.2} ({searched})", quantile(&mut astar_searched_ms, 0.5)),
+                    if sensor.is_some() { format!("{:.2}", quantile(&mut sense_ms, 0.5)) } else { "-".into() },
+                )
+            } else {
+                ("(all)".into(), "-".into(), "-".into())
+            };
             println!(
-                "| {name} | {planner} | {env} | {} | {solvable} | {:.1}% | {mean_ratio:.4} | {med:.2} | {p95:.2} | {a} |",
+                "| {name} | {planner} | {env} | {} | {solvable} | {:.1}% | {mean_ratio:.4} | {med:.2} | {p95:.2} | {a} | {a_searched} | {sensing} |",
                 problems.len(),
                 100.0 * ok as f64 / solvable.max(1) as f64
             );
