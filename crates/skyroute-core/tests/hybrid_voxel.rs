@@ -304,3 +304,73 @@ fn a_bad_sensor_range_is_named() {
         assert_eq!(e.field(), "uav.sensor_range", "{bad}: {e}");
     }
 }
+
+#[test]
+fn voxel_distances_match_brute_force_and_certify_segments() {
+    use skyroute_core::planners::apf::ObstacleSet;
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+    for (dim, size) in [(2, [17, 13, 1]), (3, [9, 11, 7])] {
+        let mut g = Grid::new(dim, size, [1.0, -2.0, 0.0], 0.5);
+        for b in g.blocked.iter_mut() {
+            *b = rng.random_bool(0.12);
+        }
+        let v = VoxelSet::of_grid(&g);
+        let mut sensed = VoxelSet::unknown(&g);
+        for i in 0..g.len() {
+            if g.blocked[i] {
+                sensed.mark(i);
+            }
+        }
+        let h = 0.25;
+        for _ in 0..300 {
+            let mut p = [0.0; 3];
+            for k in 0..dim {
+                p[k] = g.origin[k] - 1.0 + rng.random::<f64>() * (size[k] as f64 * 0.5 + 2.0);
+            }
+            // Brute force: the distance to the nearest blocked box (outside all of them).
+            let mut want = f64::INFINITY;
+            let mut inside = false;
+            for i in 0..g.len() {
+                if !g.blocked[i] {
+                    continue;
+                }
+                let q = g.point(g.coord(i));
+                let o: f64 = (0..dim).map(|k| ((p[k] - q[k]).abs() - h).max(0.0).powi(2)).sum();
+                inside |= o == 0.0;
+                want = want.min(o.sqrt());
+            }
+            for reach in [0.6, 2.0, f64::INFINITY] {
+                let got = v.nearest(p, reach);
+                assert_eq!(got, sensed.nearest(p, reach));
+                match got {
+                    Some((d, n)) if !inside => {
+                        assert!((d - want).abs() < 1e-12, "{dim}D {p:?} reach {reach}: {d} vs {want}");
+                        let len: f64 = n.iter().map(|x| x * x).sum::<f64>().sqrt();
+                        assert!((len - 1.0).abs() < 1e-12);
+                    }
+                    Some((d, _)) => assert!(d <= 0.0),
+                    None => assert!(want > reach, "{dim}D {p:?} reach {reach}: missed {want}"),
+                }
+            }
+        }
+        // segment_clear on the voxels agrees with dense sampling (never says clear when a
+        // sample is inside a box).
+        let mut obs = ObstacleSet::empty(dim, 0.0);
+        obs.set_voxels(Some(VoxelSet::of_grid(&g)));
+        for _ in 0..300 {
+            let mut a = [0.0; 3];
+            let mut b = [0.0; 3];
+            for k in 0..dim {
+                a[k] = g.origin[k] + rng.random::<f64>() * (size[k] - 1) as f64 * 0.5;
+                b[k] = a[k] + rng.random_range(-1.5..1.5);
+            }
+            if obs.segment_clear(a, b) {
+                for i in 0..=200 {
+                    let t = i as f64 / 200.0;
+                    let p = [0, 1, 2].map(|k| a[k] + t * (b[k] - a[k]));
+                    assert!(v.nearest(p, 1.0).is_none_or(|(d, _)| d >= 0.0), "{a:?} -> {b:?} enters a voxel at {p:?}");
+                }
+            }
+        }
+    }
+}
