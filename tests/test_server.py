@@ -163,12 +163,12 @@ def test_missing_content_length_is_refused(server):
 
 
 def test_deadline_is_capped_by_the_server():
-    srv = make_server(port=0, quiet=True, deadline_s=0.2)
+    srv = make_server(port=0, quiet=True, deadline_s=0.02)
     threading.Thread(target=srv.serve_forever, daemon=True).start()
     try:
         sc = json.loads(json.dumps(DEFAULT_SCENARIO))
         sc["planner"]["deadline_s"] = 1e9  # asks for more than the server gives
-        sc["world"]["resolution"] = 0.05  # 3.2 million cells: A* needs about 1 s here
+        sc["world"]["resolution"] = 0.05  # 3.2 million cells: A* needs far more than 20 ms
         t0 = time.perf_counter()
         status, plan = post(srv, sc)
         wall = time.perf_counter() - t0

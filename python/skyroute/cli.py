@@ -71,7 +71,13 @@ def _summary(plan: skyroute.Plan) -> str:
     return "\n".join(lines)
 
 
-def _write_outputs(plan: skyroute.Plan, out: Path | None, png: Path | None) -> None:
+def _write_outputs(
+    plan: skyroute.Plan,
+    out: Path | None,
+    png: Path | None,
+    field: bool = False,
+    scenario: skyroute.Scenario | None = None,
+) -> None:
     if out is not None:
         out.parent.mkdir(parents=True, exist_ok=True)
         plan.save(out)
@@ -79,8 +85,13 @@ def _write_outputs(plan: skyroute.Plan, out: Path | None, png: Path | None) -> N
     if png is not None:
         from skyroute.plot import plot_plan
 
+        layer = None
+        if field and scenario is not None and plan.dim == 2:
+            from skyroute.field import force_field_layer
+
+            layer = force_field_layer(scenario, plan.planner)
         png.parent.mkdir(parents=True, exist_ok=True)
-        plot_plan(plan, path=png)
+        plot_plan(plan, path=png, field=layer)
         print(f"wrote {png}")
 
 
@@ -102,7 +113,18 @@ def _plan(scenario: str | Path, args: argparse.Namespace) -> skyroute.Plan:
 def _cmd_plan(args: argparse.Namespace) -> int:
     plan = _plan(args.scenario, args)
     print(_summary(plan))
-    _write_outputs(plan, args.out, args.plot)
+    if args.report:
+        print()
+        print(plan.report())
+    scn = skyroute.load_scenario(args.scenario) if args.field else None
+    if scn is not None and args.seed is not None:
+        scn.reseed(args.seed)
+    _write_outputs(plan, args.out, args.plot, field=args.field, scenario=scn)
+    if args.animate is not None:
+        from skyroute.animate import animate_plan
+
+        animate_plan(plan, args.animate)
+        print(f"wrote {args.animate}")
     return 0
 
 
@@ -152,6 +174,15 @@ def build_parser() -> argparse.ArgumentParser:
     _add_budgets(p)
     p.add_argument("--out", type=Path, metavar="PLAN.json", help="write the plan JSON here")
     p.add_argument("--plot", type=Path, metavar="PLAN.png", help="write a plot of the plan here")
+    p.add_argument(
+        "--field",
+        action="store_true",
+        help="2D plots: draw the APF planner's force field under the path",
+    )
+    p.add_argument("--report", action="store_true", help="print the constraint and cost report")
+    p.add_argument(
+        "--animate", type=Path, metavar="FLIGHT.gif", help="write an animation of the flight"
+    )
     p.set_defaults(func=_cmd_plan)
 
     d = sub.add_parser(
@@ -168,6 +199,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     ls = sub.add_parser("planners", help="list the planners", description="List the planners.")
     ls.set_defaults(func=_cmd_planners)
+
+    from skyroute.bench import study
+
+    study.add_subcommands(sub)
 
     try:  # export / import-qgc / view / serve, when the geo commands are installed
         cli_geo = importlib.import_module("skyroute.cli_geo")

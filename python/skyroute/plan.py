@@ -52,6 +52,8 @@ class Plan:
     constraints: list[dict[str, Any]]
     stats: dict[str, Any]
     events: list[dict[str, Any]]
+    waypoints: npt.NDArray[np.float64]
+    timing: dict[str, Any] | None
     scenario: dict[str, Any] | None
 
     def __init__(self, data: Mapping[str, Any], scenario: Mapping[str, Any] | None = None):
@@ -71,6 +73,10 @@ class Plan:
         self.constraints = [dict(c) for c in data.get("constraints", [])]
         self.stats = dict(data.get("stats", {}))
         self.events = [dict(e) for e in data.get("events", [])]
+        wp = np.asarray(data.get("waypoints", []), dtype=np.float64)
+        self.waypoints = wp.reshape(-1, dim)
+        timing = data.get("timing")
+        self.timing = dict(timing) if timing else None
         self.scenario = dict(scn) if scn is not None else None
 
     @property
@@ -92,10 +98,31 @@ class Plan:
             "constraints": [dict(c) for c in self.constraints],
             "stats": dict(self.stats),
             "events": [dict(e) for e in self.events],
+            "waypoints": self.waypoints.tolist(),
         }
+        if self.timing is not None:
+            d["timing"] = dict(self.timing)
         if self.scenario is not None:
             d["scenario"] = self.scenario
         return d
+
+    def report(self) -> str:
+        """The plan report: every constraint with its limit, the value reached and pass or
+        fail, then the costs, the objective and the flight time (see
+        :func:`skyroute.report.format_report`)."""
+        from skyroute.report import format_report
+
+        return format_report(self.to_dict())
+
+    def export(self, fmt: str, path: str | Path | None = None, **opts: Any) -> str:
+        """The plan in ``fmt`` (``"qgc"``, ``"wpl"``, ``"geojson"``, ``"kml"``; see
+        :func:`skyroute.export.export_plan`), written to ``path`` when given."""
+        from skyroute.export import export_plan
+
+        text = export_plan(self.to_dict(), fmt, **opts)
+        if path is not None:
+            Path(path).write_text(text, encoding="utf-8")
+        return text
 
     def to_json(self, indent: int | None = None) -> str:
         """The plan JSON text (see :meth:`to_dict`)."""

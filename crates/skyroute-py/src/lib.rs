@@ -84,6 +84,53 @@ fn plan<'py>(
     plan_dict(py, &plan)
 }
 
+/// One sampled field point: unit direction `(dx, dy, dz)`, `|F|`, `|F_att|`.
+type FieldRow = (f64, f64, f64, f64, f64);
+
+/// Samples the potential field of an APF planner (or the hybrid's) at `points` (rows of
+/// 2 or 3 coordinates). Returns one `(dx, dy, dz, force, attraction)` row per point:
+/// the unit step direction, `|F|` and `|F_att|`.
+///
+/// >>> import skyroute
+/// >>> s = skyroute.load_scenario(skyroute.scenario_path("paper-2d"))
+/// >>> rows = skyroute._core.apf_field(s, "apf_improved", {}, [[5.0, 5.0]])
+/// >>> len(rows), len(rows[0])
+/// (1, 5)
+#[pyfunction]
+#[pyo3(signature = (scenario, planner, params=None, points=Vec::new()))]
+fn apf_field<'py>(
+    py: Python<'py>,
+    scenario: &PyScenario,
+    planner: String,
+    params: Option<&Bound<'py, PyDict>>,
+    points: Vec<Vec<f64>>,
+) -> PyResult<Vec<FieldRow>> {
+    let to_py = |e| errors::to_py(py, e);
+    let scn = scenario.inner.clone();
+    let mut cfg = if planner == scn.planner.name { scn.planner.clone() } else { PlannerConfig::named(&planner) };
+    if let Some(p) = params {
+        cfg.params.extend(params_from(p).map_err(to_py)?);
+    }
+    let dim = scn.world.dim;
+    let mut pts = Vec::with_capacity(points.len());
+    for (i, p) in points.iter().enumerate() {
+        if p.len() != 2 && p.len() != 3 {
+            return Err(to_py(skyroute_core::Error::Shape {
+                field: format!("points[{i}]"),
+                expected: "2 or 3 coordinates".into(),
+                got: format!("{}", p.len()),
+            }));
+        }
+        let mut q = skyroute_core::geom::to_p3(p);
+        if dim == 2 {
+            q[2] = 0.0;
+        }
+        pts.push(q);
+    }
+    let samples = guard(py, move || skyroute_core::planners::field::force_field(&scn, &cfg, &pts))?;
+    Ok(samples.iter().map(|s| (s.direction[0], s.direction[1], s.direction[2], s.force, s.attraction)).collect())
+}
+
 /// Loads a MovingAI `.map` / `.3dmap` as a boolean array indexed `[x, y]` / `[x, y, z]`
 /// (True = blocked).
 ///
@@ -180,6 +227,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("DEFAULT_PLANNER", skyroute_core::scenario::DEFAULT_PLANNER)?;
     m.add_class::<PyScenario>()?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add_function(wrap_pyfunction!(apf_field, m)?)?;
     m.add_function(wrap_pyfunction!(load_movingai, m)?)?;
     m.add_function(wrap_pyfunction!(load_movingai_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(astar, m)?)?;

@@ -85,6 +85,8 @@ impl AstarParams {
 /// Plans `scn` with grid A*.
 pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
     let params = AstarParams::from_config(cfg)?;
+    // The deadline covers the whole plan, rasterising included.
+    let deadline = super::Deadline::from_secs(cfg.deadline_s);
     let inflation = scn.uav.inflation();
     let grid_inflation = grid_inflation(&scn.world, inflation, params.corner_cutting);
     let mut grid = Grid::rasterise(&scn.world, grid_inflation)?;
@@ -107,7 +109,7 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
         corner_cutting: params.corner_cutting,
         heuristic_weight: params.heuristic_weight,
         max_expansions: cfg.max_expansions,
-        deadline_s: cfg.deadline_s,
+        deadline_s: deadline.remaining_s(),
     };
     let mut search = GridSearch::new();
     let found = map.astar_moves(s, g, &opts, params.allow_diagonal, &GridCost::Mission(&cost), &mut search)?;

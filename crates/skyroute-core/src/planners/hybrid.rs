@@ -539,8 +539,13 @@ impl<'a> Flight<'a> {
             self.map = Some(KnownMap::new(g, self.opts)?);
             self.grid_build_s += t0.elapsed().as_secs_f64();
         }
+        let remaining = self.deadline.remaining_s();
         let out = match self.map.as_mut() {
-            Some(map) => map.route(self.scn, &self.cost_world, &self.known, from, &mut self.plan.stats.expansions),
+            Some(map) => {
+                // Each search gets what is left of the flight's deadline.
+                map.opts.deadline_s = remaining;
+                map.route(self.scn, &self.cost_world, &self.known, from, &mut self.plan.stats.expansions)
+            }
             None => Ok(Route::NoPath("no known grid".into())),
         };
         self.searches += 1;

@@ -70,4 +70,10 @@ impl Deadline {
     pub fn passed(&self) -> bool {
         self.at.is_some_and(|t| Instant::now() >= t)
     }
+
+    /// Seconds left (`None`: no deadline; a tiny positive number once passed, so a
+    /// search handed it stops at its first check).
+    pub fn remaining_s(&self) -> Option<f64> {
+        self.at.map(|t| t.saturating_duration_since(Instant::now()).as_secs_f64().max(1e-9))
+    }
 }

@@ -215,6 +215,8 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
         return Err(Error::param("heuristic_weight", heuristic_weight, "must be >= 1"));
     }
     r.finish()?;
+    // The deadline covers the whole plan, rasterising included.
+    let deadline = super::Deadline::from_secs(cfg.deadline_s);
     let inflation = scn.uav.inflation();
     let gi = grid_inflation(&scn.world, inflation, false);
     let mut grid = Grid::rasterise(&scn.world, gi)?;
@@ -229,11 +231,7 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
         return Ok(plan);
     };
     let graph = ThetaGraph::new(&grid, &scn.world, scn.cost, g);
-    let limits = SearchLimits {
-        heuristic_weight,
-        max_expansions: cfg.max_expansions,
-        deadline: super::Deadline::from_secs(cfg.deadline_s),
-    };
+    let limits = SearchLimits { heuristic_weight, max_expansions: cfg.max_expansions, deadline };
     let found = AStar::new().run(&graph, grid.index(s) as u32, &limits)?;
     plan.stats.expansions = found.expansions;
     plan.status = match found.status {
