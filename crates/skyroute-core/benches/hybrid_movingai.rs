@@ -8,9 +8,10 @@
 //! grid A* on the full map. Length / optimal is the mean over the successes.
 //! Failures are listed by status on stderr.
 //!
-//! `cargo bench -p skyroute-core --bench hybrid_movingai [-- N [range=R] MAP...]`
-//! (default: 500 problems of Simple and Complex, sensor range 10 m; A1, 896 x 390 x 255
-//! voxels, on request).
+//! `cargo bench -p skyroute-core --bench hybrid_movingai [-- N [range=R] [only=PLANNER] MAP...]`
+//! (default: 500 problems of Simple and Complex, sensor range 10 m, both planners; A1,
+//! 896 x 390 x 255 voxels, on request: `only=hybrid` skips grid A*, which rasterises the
+//! whole map for every problem).
 
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
@@ -47,6 +48,7 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
     let range: f64 =
         args.iter().find_map(|a| a.strip_prefix("range=")).map_or(10.0, |r| r.parse().expect("range=R metres"));
+    let only: Option<&str> = args.iter().find_map(|a| a.strip_prefix("only="));
     let pos: Vec<&String> = args.iter().filter(|a| !a.contains('=')).collect();
     let n: usize = pos.first().and_then(|a| a.parse().ok()).unwrap_or(500);
     let maps: Vec<String> = if pos.len() > 1 {
@@ -84,6 +86,9 @@ fn main() {
         }
         let load_s = t0.elapsed().as_secs_f64();
         for (planner, sensor) in [("astar", None), ("hybrid", None), ("hybrid", Some(range))] {
+            if only.is_some_and(|o| o != planner) {
+                continue;
+            }
             let cfg = PlannerConfig::named(planner);
             let (mut solvable, mut ok, mut ratio, mut times, mut astar_ms) = (0usize, 0usize, vec![], vec![], vec![]);
             let (mut astar_searched_ms, mut sense_ms) = (vec![], vec![]);
