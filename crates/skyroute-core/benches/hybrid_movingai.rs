@@ -48,6 +48,10 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
     let range: f64 =
         args.iter().find_map(|a| a.strip_prefix("range=")).map_or(10.0, |r| r.parse().expect("range=R metres"));
+    if args.iter().any(|a| a == "sense_probe") {
+        sense_probe(range);
+        return;
+    }
     let only: Option<&str> = args.iter().find_map(|a| a.strip_prefix("only="));
     let pos: Vec<&String> = args.iter().filter(|a| !a.contains('=')).collect();
     let n: usize = pos.first().and_then(|a| a.parse().ok()).unwrap_or(500);
@@ -148,4 +152,33 @@ fn main() {
         }
         eprintln!("{name}: map {sx}x{sy}x{sz} loaded (and its distance field) in {load_s:.2} s");
     }
+}
+
+/// Fixed work for the ray caster alone: one sensing (range `range`) from each of 400
+/// free cells of Complex, fresh knowledge each time; prints the best of 5 rounds per
+/// sensing. `cargo bench -p skyroute-core --bench hybrid_movingai -- sense_probe`
+fn sense_probe(range: f64) {
+    use skyroute_core::sensing::KnownGrid;
+    let grid = skyroute_core::movingai::load_map(&dir().join("Complex.3dmap")).expect("map");
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+    let mut at = Vec::new();
+    while at.len() < 400 {
+        use rand::Rng;
+        let c = [0, 1, 2].map(|k| rng.random_range(0..grid.size[k]));
+        if !grid.blocked[grid.index(c)] {
+            at.push(grid.point(c));
+        }
+    }
+    let mut best = f64::INFINITY;
+    let mut found = 0;
+    for _ in 0..5 {
+        let mut k = KnownGrid::new(&grid);
+        let t = Instant::now();
+        found = 0;
+        for &p in &at {
+            found += k.sense(&grid, p, range).len();
+        }
+        best = best.min(t.elapsed().as_secs_f64() / at.len() as f64);
+    }
+    println!("sense_probe: {:.1} us per sensing (range {range} m, {found} blocked voxels found)", 1e6 * best);
 }

@@ -140,22 +140,21 @@ impl KnownGrid {
         for k in 0..dim {
             c0[k] = ((p[k] - self.origin[k]) / r).round() as i64;
         }
-        let lo: Vec<i64> = (0..3).map(|k| if k < dim { (c0[k] - h).max(0) } else { 0 }).collect();
-        let hi: Vec<i64> = (0..3).map(|k| if k < dim { (c0[k] + h).min(self.size[k] as i64 - 1) } else { 0 }).collect();
+        let lo: [i64; 3] = std::array::from_fn(|k| if k < dim { (c0[k] - h).max(0) } else { 0 });
+        let hi: [i64; 3] = std::array::from_fn(|k| if k < dim { (c0[k] + h).min(self.size[k] as i64 - 1) } else { 0 });
         let mut new = Vec::new();
         for z in lo[2]..=hi[2] {
+            let z_face = dim == 3 && (z == lo[2] || z == hi[2]);
             for y in lo[1]..=hi[1] {
-                for x in lo[0]..=hi[0] {
-                    let c = [x, y, z];
-                    let on_boundary = (0..dim).any(|k| c[k] == lo[k] || c[k] == hi[k]);
-                    if on_boundary {
-                        let target = [
-                            self.origin[0] + x as f64 * r,
-                            self.origin[1] + y as f64 * r,
-                            self.origin[2] + z as f64 * r,
-                        ];
-                        self.cast(truth, p, target, range, &mut new);
-                    }
+                let full = z_face || y == lo[1] || y == hi[1];
+                // A whole row on a face, else the row's two ends.
+                let step = if full { 1 } else { (hi[0] - lo[0]).max(1) };
+                let mut x = lo[0];
+                while x <= hi[0] {
+                    let target =
+                        [self.origin[0] + x as f64 * r, self.origin[1] + y as f64 * r, self.origin[2] + z as f64 * r];
+                    self.cast(truth, p, target, range, &mut new);
+                    x += step;
                 }
             }
         }
@@ -197,34 +196,43 @@ impl KnownGrid {
                 t_next[k] = (u[k] - cell[k] as f64) / -dir[k];
             }
         }
-        // The flat index walks with the cell: one stride per axis step.
-        let stride = [1i64, self.size[0] as i64, (self.size[0] * self.size[1]) as i64];
-        if (0..dim).any(|k| cell[k] < 0 || cell[k] >= self.size[k] as i64) {
+        // The flat index walks with the cell: one stride per axis step. An axis the ray
+        // does not move along (z in 2D) keeps `t_next = inf` and is never chosen.
+        let n = [self.size[0] as i64, self.size[1] as i64, self.size[2] as i64];
+        let stride = [1i64, n[0], n[0] * n[1]];
+        if (0..dim).any(|k| cell[k] < 0 || cell[k] >= n[k]) {
             return;
         }
         let mut idx = (cell[0] + stride[1] * cell[1] + stride[2] * cell[2]) as usize;
+        let (state, blocked) = (&mut self.state[..], &truth.blocked[..]);
         // Each iteration moves one cell; a ray crosses at most 3 * (range / r + 1) cells.
         let max_iter = 3 * (tmax_total as usize + 2);
         for _ in 0..max_iter {
-            if truth.blocked[idx] {
-                if self.state[idx] != BLOCKED {
-                    self.state[idx] = BLOCKED;
+            if blocked[idx] {
+                if state[idx] != BLOCKED {
+                    state[idx] = BLOCKED;
                     new.push(idx);
                 }
                 return;
             }
-            self.state[idx] = FREE;
-            let mut k = 0;
-            for j in 1..dim {
-                if t_next[j] < t_next[k] {
-                    k = j;
+            state[idx] = FREE;
+            // The axis whose cell boundary comes first (ties: the lowest axis).
+            let k = if t_next[0] <= t_next[1] {
+                if t_next[0] <= t_next[2] {
+                    0
+                } else {
+                    2
                 }
-            }
+            } else if t_next[1] <= t_next[2] {
+                1
+            } else {
+                2
+            };
             if t_next[k] > tmax_total {
                 return;
             }
             cell[k] += step[k];
-            if cell[k] < 0 || cell[k] >= self.size[k] as i64 {
+            if cell[k] < 0 || cell[k] >= n[k] {
                 return;
             }
             idx = (idx as i64 + step[k] * stride[k]) as usize;
