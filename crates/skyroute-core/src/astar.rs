@@ -153,11 +153,31 @@ impl MinHeap {
     #[inline]
     fn pop(&mut self) -> Option<u128> {
         let last = self.v.pop()?;
-        let n = self.v.len();
-        if n == 0 {
+        if self.v.is_empty() {
             return Some(last);
         }
         let top = self.v[0];
+        self.sift_down(last);
+        Some(top)
+    }
+
+    /// Pops the smallest entry if it is smaller than `x` (then `x` takes its place), else
+    /// returns `x` itself: one sift instead of a push and a pop.
+    #[inline]
+    fn pop_push(&mut self, x: u128) -> u128 {
+        match self.v.first() {
+            Some(&top) if top < x => {
+                self.sift_down(x);
+                top
+            }
+            _ => x,
+        }
+    }
+
+    /// Puts `x` at the root (overwriting it) and sifts it down.
+    #[inline]
+    fn sift_down(&mut self, x: u128) {
+        let n = self.v.len();
         let mut i = 0;
         loop {
             let c = 4 * i + 1;
@@ -167,20 +187,19 @@ impl MinHeap {
             let end = (c + 4).min(n);
             let (mut m, mut mv) = (c, self.v[c]);
             for j in c + 1..end {
-                let x = self.v[j];
-                if x < mv {
+                let y = self.v[j];
+                if y < mv {
                     m = j;
-                    mv = x;
+                    mv = y;
                 }
             }
-            if mv >= last {
+            if mv >= x {
                 break;
             }
             self.v[i] = mv;
             i = m;
         }
-        self.v[i] = last;
-        Some(top)
+        self.v[i] = x;
     }
 }
 
@@ -275,7 +294,18 @@ impl AStar {
         let max_exp = limits.max_expansions.unwrap_or(u64::MAX);
         let mut status = SearchStatus::NoPath;
         let mut last = start;
-        while let Some(e) = heap.pop() {
+        // The best new entry of the last expansion is held out of the heap: when it is
+        // still the smallest (a search running straight along its path), it is expanded
+        // next without a push and a pop.
+        let mut held: Option<u128> = None;
+        loop {
+            let e = match held.take() {
+                Some(h) => heap.pop_push(h),
+                None => match heap.pop() {
+                    Some(e) => e,
+                    None => break,
+                },
+            };
             let (f, node) = entry_parts(e);
             if stamp[node as usize] == closed {
                 // A stale entry: a node's first pop is its best one (its `h` is fixed, so
@@ -336,7 +366,15 @@ impl AStar {
                 stamp[i] = open;
                 gs[i] = ng;
                 parent[i] = from;
-                heap.push(entry(ng + w * graph.heuristic(succ), ng, succ));
+                let k = entry(ng + w * graph.heuristic(succ), ng, succ);
+                match held {
+                    Some(h) if h <= k => heap.push(k),
+                    Some(h) => {
+                        heap.push(h);
+                        held = Some(k);
+                    }
+                    None => held = Some(k),
+                }
             });
         }
         if status != SearchStatus::Found {
