@@ -30,6 +30,7 @@
 
 use crate::error::{check_finite, check_positive, Error, Result};
 use crate::geom::P3;
+use crate::shapes::Shape;
 use crate::world::World;
 use std::sync::{Arc, OnceLock};
 
@@ -181,6 +182,80 @@ impl Grid {
         self.distance_field().sample(p).0
     }
 
+    /// Blocks every node within `inflation` of `shape` (signed distance `< inflation`),
+    /// touching only the nodes of its bounding box; returns how many it newly blocked.
+    /// Incremental: a shape sensed later is added without re-rasterising the world.
+    ///
+    /// In 3D, the convex shapes (sphere, vertical cylinder, hemisphere above its base) are
+    /// filled column by column: the nodes of an `(x, y)` column within the inflation form
+    /// one `z` interval known in closed form, so only its two end nodes are tested with
+    /// the signed distance (which keeps the result exactly that of the per-node test).
+    pub fn block_shape(&mut self, shape: &Shape, inflation: f64) -> usize {
+        let (lo, hi) = shape.aabb();
+        let res = self.resolution;
+        let pad = inflation + 1e-9 * res;
+        let lo = [lo[0] - pad, lo[1] - pad, lo[2] - pad];
+        let hi = [hi[0] + pad, hi[1] + pad, hi[2] + pad];
+        let Some((a, b)) = self.node_range(lo, hi) else { return 0 };
+        let dim = self.dim;
+        let mut n = 0;
+        // The open z interval of the column through (x, y), for the shapes that have one.
+        let column = |p: P3| -> Option<Option<(f64, f64)>> {
+            let rr = |c: P3| (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2);
+            match *shape {
+                Shape::Sphere { center: c, radius: r } => {
+                    let big = (r + inflation).powi(2) - rr(c);
+                    Some((big > 0.0).then(|| (c[2] - big.sqrt(), c[2] + big.sqrt())))
+                }
+                Shape::Cylinder { center: c, radius: r, height: h } => {
+                    let dh = rr(c).sqrt() - r;
+                    if dh < 0.0 {
+                        Some(Some((c[2] - inflation, c[2] + h + inflation)))
+                    } else if dh < inflation {
+                        let e = (inflation * inflation - dh * dh).sqrt();
+                        Some(Some((c[2] - e, c[2] + h + e)))
+                    } else {
+                        Some(None)
+                    }
+                }
+                _ => None,
+            }
+        };
+        for y in a[1]..=b[1] {
+            for x in a[0]..=b[0] {
+                let p0 = self.point([x, y, 0]);
+                let span = if dim == 3 { column(p0) } else { None };
+                let (z0, z1) = match span {
+                    Some(None) => continue,
+                    Some(Some((zl, zh))) => {
+                        let oz = self.origin[2];
+                        let k0 = (((zl - oz) / res).floor().max(a[2] as f64)) as usize;
+                        let k1 = (((zh - oz) / res).ceil().min(b[2] as f64)) as usize;
+                        if k0 > k1 {
+                            continue;
+                        }
+                        (k0, k1)
+                    }
+                    None => (a[2], b[2]),
+                };
+                for z in z0..=z1 {
+                    let i = self.index([x, y, z]);
+                    if self.blocked[i] {
+                        continue;
+                    }
+                    // Interior nodes of a closed-form column are inside by construction;
+                    // the ends (and every node of other shapes) get the exact test.
+                    let interior = span.is_some() && z > z0 + 1 && z + 1 < z1;
+                    if interior || shape.signed_distance(self.point([x, y, z]), dim).0 < inflation {
+                        self.blocked[i] = true;
+                        n += 1;
+                    }
+                }
+            }
+        }
+        n
+    }
+
     /// Rasterises `world` on the lattice of its bounds and resolution: nodes at
     /// `bounds.min + i * resolution` for `i = 0 ..= floor(extent / resolution)` per axis.
     /// A node is blocked when the world's signed clearance there is below `inflation`:
@@ -233,21 +308,7 @@ impl Grid {
         }
         let mut g = Grid::new(dim, size, origin, res);
         for s in &world.obstacles {
-            let (lo, hi) = s.aabb();
-            let pad = inflation + 1e-9 * res;
-            let lo = [lo[0] - pad, lo[1] - pad, lo[2] - pad];
-            let hi = [hi[0] + pad, hi[1] + pad, hi[2] + pad];
-            let Some((a, b)) = g.node_range(lo, hi) else { continue };
-            for z in a[2]..=b[2] {
-                for y in a[1]..=b[1] {
-                    let row = g.index([0, y, z]);
-                    for x in a[0]..=b[0] {
-                        if !g.blocked[row + x] && s.signed_distance(g.point([x, y, z]), dim).0 < inflation {
-                            g.blocked[row + x] = true;
-                        }
-                    }
-                }
-            }
+            g.block_shape(s, inflation);
         }
         if let Some(m) = &world.map {
             let f = m.distance_field();

@@ -32,27 +32,10 @@ pub fn grid_inflation(world: &crate::world::World, inflation: f64, corner_cuttin
     }
 }
 
-/// Blocks every node of `grid` within `inflation` of `shape` (its bounding box of nodes
-/// only); returns how many nodes it newly blocked.
+/// Blocks every node of `grid` within `inflation` of `shape` ([`Grid::block_shape`]).
+#[inline]
 pub fn block_shape(grid: &mut Grid, shape: &Shape, inflation: f64) -> usize {
-    let (lo, hi) = shape.aabb();
-    let pad = inflation + 1e-9 * grid.resolution;
-    let lo = [lo[0] - pad, lo[1] - pad, lo[2] - pad];
-    let hi = [hi[0] + pad, hi[1] + pad, hi[2] + pad];
-    let Some((a, b)) = grid.node_range(lo, hi) else { return 0 };
-    let mut n = 0;
-    for z in a[2]..=b[2] {
-        for y in a[1]..=b[1] {
-            let row = grid.index([0, y, z]);
-            for x in a[0]..=b[0] {
-                if !grid.blocked[row + x] && shape.signed_distance(grid.point([x, y, z]), grid.dim).0 < inflation {
-                    grid.blocked[row + x] = true;
-                    n += 1;
-                }
-            }
-        }
-    }
-    n
+    grid.block_shape(shape, inflation)
 }
 
 /// Blocks the nodes outside the altitude band (3D): below `terrain + h_min`, above
