@@ -78,6 +78,8 @@ def test_demo(tmp_path: Path) -> None:
     assert "status:" in r.stdout and "paper-3d" in r.stdout
     plan = json.loads((tmp_path / "out" / "plan.json").read_text())
     assert plan["scenario"]["name"] == "paper-3d" and plan["dim"] == 3
+    assert plan["planner"] == "hybrid" and plan["status"] == "exact"
+    assert "all constraints pass" in r.stdout
     assert (tmp_path / "out" / "plan.png").stat().st_size > 1000
 
 

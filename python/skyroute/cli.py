@@ -26,6 +26,8 @@ from skyroute.errors import SkyrouteError
 __all__ = ["main", "parse_param"]
 
 DEMO_SCENARIO = "paper-3d"
+#: The demo flies the paper's method: the APF + A* hybrid.
+DEMO_PLANNER = "hybrid"
 
 
 def parse_param(text: str) -> tuple[str, bool | int | float | str]:
@@ -132,8 +134,12 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     out_dir: Path = args.out_dir
     scenario = skyroute.scenario_path(DEMO_SCENARIO)
     print(f"scenario: {DEMO_SCENARIO} ({scenario.name})")
+    if getattr(args, "planner", None) is None:
+        args.planner = DEMO_PLANNER
     plan = _plan(scenario, args)
     print(_summary(plan))
+    print()
+    print(plan.report())
     _write_outputs(plan, out_dir / "plan.json", out_dir / "plan.png")
     return 0
 
@@ -188,8 +194,9 @@ def build_parser() -> argparse.ArgumentParser:
     d = sub.add_parser(
         "demo",
         help=f"plan the built-in {DEMO_SCENARIO} scenario and write plan.json + plan.png",
-        description=f"Plan the built-in {DEMO_SCENARIO} scenario; write plan.json and "
-        "plan.png into the output folder and print a summary.",
+        description=f"Plan the built-in {DEMO_SCENARIO} scenario with the {DEMO_PLANNER} "
+        "planner (--planner to change); write plan.json and plan.png into the output folder "
+        "and print a summary and the plan report.",
     )
     d.add_argument(
         "--out-dir", type=Path, default=Path("skyroute-demo"), help="default: ./skyroute-demo"
