@@ -42,7 +42,9 @@
 //! (`sensed_obstacle`) and each sensing that found new blocked voxels (`sensed_voxels`,
 //! with the counts in its detail). The last event, `search_time`, gives the time spent
 //! in A* apart (known grid built and searched): its detail reads
-//! `replan_time_s=<s> searches=<n> grid_build_s=<s> sense_time_s=<s>`.
+//! `replan_time_s=<s> searches=<n> grid_builds=<n> grid_build_s=<s> sense_time_s=<s>`
+//! (`grid_builds` is 0 or 1: the known grid is built once, at the first search, and only
+//! updated in place after that).
 //!
 //! Parameters: those of the APF model flown (see `apf_improved` / `apf3d_planes`), plus
 //!
@@ -369,6 +371,7 @@ struct Flight<'a> {
     /// Time in A* (known grid built, searches), in sensing, and the number of searches.
     route_s: f64,
     grid_build_s: f64,
+    grid_builds: u64,
     sense_s: f64,
     searches: u64,
 }
@@ -538,6 +541,7 @@ impl<'a> Flight<'a> {
             block_outside_band(&mut g, self.scn);
             self.map = Some(KnownMap::new(g, self.opts)?);
             self.grid_build_s += t0.elapsed().as_secs_f64();
+            self.grid_builds += 1;
         }
         let remaining = self.deadline.remaining_s();
         let out = match self.map.as_mut() {
@@ -703,6 +707,7 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
         max_moves,
         route_s: 0.0,
         grid_build_s: 0.0,
+        grid_builds: 0,
         sense_s: 0.0,
         searches: 0,
     };
@@ -777,8 +782,8 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
     };
     let mut e = Event::new(apf.steps(), "search_time");
     e.detail = Some(format!(
-        "replan_time_s={:.6e} searches={} grid_build_s={:.6e} sense_time_s={:.6e}",
-        f.route_s, f.searches, f.grid_build_s, f.sense_s
+        "replan_time_s={:.6e} searches={} grid_builds={} grid_build_s={:.6e} sense_time_s={:.6e}",
+        f.route_s, f.searches, f.grid_builds, f.grid_build_s, f.sense_s
     ));
     f.plan.events.push(e);
     let mut plan = f.plan;
