@@ -135,10 +135,15 @@ def _event_style(kind: str) -> tuple[str, str, str]:
     return "d", "0.3", "other events"
 
 
+#: Event kinds not drawn: sensing happens at most steps of an unknown flight, and would
+#: bury the traps and escapes under markers (the animation shows what was sensed).
+_UNDRAWN_EVENTS = ("sensed_obstacle", "sensed_voxels", "search_time")
+
+
 def _events(ax: Any, plan: Plan, dim: int) -> None:
     for e in plan.events:
         pos = e.get("position")
-        if pos is None:
+        if pos is None or e.get("kind") in _UNDRAWN_EVENTS:
             continue
         marker, colour, _ = _event_style(str(e.get("kind", "")))
         coords = [[float(pos[k]) if k < len(pos) else 0.0] for k in range(dim)]
@@ -150,7 +155,9 @@ def _legend(ax: Any, plan: Plan) -> None:
     seen = dict.fromkeys(s for s, _ in _coloured_segments(plan))
     handles: list[Any] = [Patch(color=SOURCE_COLORS.get(s, "k"), label=s) for s in seen]
     styles = {
-        _event_style(str(e.get("kind", ""))) for e in plan.events if e.get("position") is not None
+        _event_style(str(e.get("kind", "")))
+        for e in plan.events
+        if e.get("position") is not None and e.get("kind") not in _UNDRAWN_EVENTS
     }
     for marker, colour, label in sorted(styles, key=lambda m: m[2] != "trap"):
         handles.append(Line2D([], [], ls="", marker=marker, color=colour, label=label))

@@ -43,11 +43,10 @@
 //! ```
 
 use super::apf::ObstacleSet;
-use super::gridplan::{block_outside_band, connect_node, grid_inflation};
+use super::gridplan::{block_outside_band, connect_node, grid_inflation, planning_grid};
 use crate::astar::{GridCost, GridMap, GridSearch, GridSearchOptions, MissionCost, SearchStatus};
 use crate::error::{Error, Result};
 use crate::geom::{polyline_length, P3};
-use crate::grid::Grid;
 use crate::params::ParamReader;
 use crate::plan::{Event, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
@@ -89,7 +88,7 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
     let deadline = super::Deadline::from_secs(cfg.deadline_s);
     let inflation = scn.uav.inflation();
     let grid_inflation = grid_inflation(&scn.world, inflation, params.corner_cutting);
-    let mut grid = Grid::rasterise(&scn.world, grid_inflation)?;
+    let mut grid = planning_grid(&scn.world, grid_inflation)?;
     block_outside_band(&mut grid, scn);
     let obstacles = ObstacleSet::from_world(&scn.world, inflation)?;
     let (Some(s), Some(g)) = (connect_node(&grid, &obstacles, scn.start), connect_node(&grid, &obstacles, scn.goal))

@@ -85,3 +85,24 @@ pub fn connect_node(grid: &Grid, obs: &ObstacleSet, p: P3) -> Option<[usize; 3]>
     }
     None
 }
+
+/// True when [`Grid::rasterise`] of `world` puts its nodes exactly on the nodes of `m`.
+pub fn same_lattice(world: &crate::world::World, m: &Grid) -> bool {
+    m.dim == world.dim
+        && m.resolution == world.resolution
+        && (0..world.dim).all(|k| {
+            let [lo, hi] = world.bounds[k];
+            let n = ((hi - lo) / world.resolution + 1e-9).floor() + 1.0;
+            lo == m.origin[k] && n == m.size[k] as f64
+        })
+}
+
+/// The grid a search runs on: `world` rasterised with `inflation`, except that a pure
+/// voxel world (a MovingAI map, no shapes) searched with zero inflation on the map's own
+/// lattice is the map itself (a copy: no distance field, no per-node test).
+pub fn planning_grid(world: &crate::world::World, inflation: f64) -> crate::error::Result<Grid> {
+    match world.map.as_deref() {
+        Some(m) if world.obstacles.is_empty() && inflation == 0.0 && same_lattice(world, m) => Ok(m.clone()),
+        _ => Grid::rasterise(world, inflation),
+    }
+}

@@ -83,7 +83,7 @@
 //! ```
 
 use super::apf::{ApfStepper, ObstacleSet, StepOutcome, VoxelSet};
-use super::gridplan::{block_outside_band, block_shape, connect_node, grid_inflation};
+use super::gridplan::{block_outside_band, block_shape, connect_node, grid_inflation, planning_grid};
 use super::Deadline;
 use crate::astar::{GridCost, GridMap, GridSearch, GridSearchOptions, MissionCost, SearchStatus};
 use crate::error::{Error, Result};
@@ -289,17 +289,6 @@ fn block_voxel(grid: &mut Grid, truth: &Grid, v: usize, inflation: f64, mut on_b
             }
         }
     }
-}
-
-/// True when [`Grid::rasterise`] of `world` puts its nodes exactly on the nodes of `m`.
-fn same_lattice(world: &World, m: &Grid) -> bool {
-    m.dim == world.dim
-        && m.resolution == world.resolution
-        && (0..world.dim).all(|k| {
-            let [lo, hi] = world.bounds[k];
-            let n = ((hi - lo) / world.resolution + 1e-9).floor() + 1.0;
-            lo == m.origin[k] && n == m.size[k] as f64
-        })
 }
 
 /// Blocks the nodes of `grid` that lie outside the map `truth` (as [`Grid::rasterise`]
@@ -512,13 +501,7 @@ impl<'a> Flight<'a> {
         if self.map.is_none() {
             let world = &self.scn.world;
             let mut g = if self.sensed.is_none() && self.voxels.is_none() {
-                match world.map.as_deref() {
-                    // The map itself is the grid rasterise would give (a copy, no field).
-                    Some(m) if world.obstacles.is_empty() && self.grid_inflation == 0.0 && same_lattice(world, m) => {
-                        m.clone()
-                    }
-                    _ => Grid::rasterise(world, self.grid_inflation)?,
-                }
+                planning_grid(world, self.grid_inflation)?
             } else {
                 // Only what is known: the sensed shapes and voxels on an empty grid.
                 let mut empty = world.clone();

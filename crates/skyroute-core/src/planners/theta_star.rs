@@ -34,7 +34,7 @@
 //! ```
 
 use super::apf::ObstacleSet;
-use super::gridplan::{block_outside_band, connect_node, grid_inflation};
+use super::gridplan::{block_outside_band, connect_node, grid_inflation, planning_grid};
 use crate::astar::{AStar, Graph, SearchLimits, SearchStatus};
 use crate::cost::CostModel;
 use crate::error::{Error, Result};
@@ -219,7 +219,7 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
     let deadline = super::Deadline::from_secs(cfg.deadline_s);
     let inflation = scn.uav.inflation();
     let gi = grid_inflation(&scn.world, inflation, false);
-    let mut grid = Grid::rasterise(&scn.world, gi)?;
+    let mut grid = planning_grid(&scn.world, gi)?;
     block_outside_band(&mut grid, scn);
     let obstacles = ObstacleSet::from_world(&scn.world, inflation)?;
     let mut plan = Plan::new("theta_star", scn.world.dim, Status::Infeasible);
