@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString};
 use serde_json::Value;
 use skyroute_core::geom::P3;
+use skyroute_core::astar::GridMap;
 use skyroute_core::grid::Grid;
 use skyroute_core::params::{ParamValue, Params};
 use skyroute_core::Error;
@@ -137,6 +138,32 @@ pub fn occupancy_grid(field: &str, obj: &Bound<'_, PyAny>) -> skyroute_core::Res
         return Err(shape_err(expected, format!("a {ndim}D array of {dtype}")));
     }
     Ok(g)
+}
+
+/// An occupancy argument prepared for searching. A C-contiguous array is read in its own
+/// (row-major) order straight into the search map, with no intermediate grid; any other
+/// layout goes through [`occupancy_grid`]. Same validation and errors as that function.
+pub fn occupancy_map(field: &str, obj: &Bound<'_, PyAny>) -> skyroute_core::Result<GridMap> {
+    if let Ok(arr) = obj.cast::<PyUntypedArray>() {
+        let shape = arr.shape().to_vec();
+        // `as_slice` also accepts Fortran order: only C order is row-major.
+        if (shape.len() == 2 || shape.len() == 3) && !shape.contains(&0) && arr.is_c_contiguous() {
+            if let Ok(a) = arr.cast::<PyArrayDyn<bool>>() {
+                if let Ok(ro) = a.try_readonly() {
+                    if let Ok(cells) = ro.as_slice() {
+                        return GridMap::from_row_major(&shape, cells, |b| b);
+                    }
+                }
+            } else if let Ok(a) = arr.cast::<PyArrayDyn<u8>>() {
+                if let Ok(ro) = a.try_readonly() {
+                    if let Ok(cells) = ro.as_slice() {
+                        return GridMap::from_row_major(&shape, cells, |v| v != 0);
+                    }
+                }
+            }
+        }
+    }
+    GridMap::new(&occupancy_grid(field, obj)?)
 }
 
 /// A count argument (a budget, a seed) that must not be negative.

@@ -6,7 +6,7 @@
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use serde_json::Value;
-use skyroute_core::astar::{grid_astar, GridSearch, GridSearchOptions, SearchStatus};
+use skyroute_core::astar::{GridSearch, GridSearchOptions, SearchStatus};
 use skyroute_core::geom::polyline_length;
 use skyroute_core::plan::{Plan, Source, Status};
 use skyroute_core::scenario::PlannerConfig;
@@ -191,19 +191,21 @@ fn astar<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let to_py = |e| errors::to_py(py, e);
     let max_expansions = convert::count("max_expansions", max_expansions).map_err(to_py)?;
-    let grid = convert::occupancy_grid("occupancy", occupancy).map_err(to_py)?;
-    let s = convert::cell("start", start, grid.dim).map_err(to_py)?;
-    let g = convert::cell("goal", goal, grid.dim).map_err(to_py)?;
+    // The array is read once, in its own order, into the search map (no copy to a grid).
+    let map = convert::occupancy_map("occupancy", occupancy).map_err(to_py)?;
+    let dim = map.dim;
+    let s = convert::cell("start", start, dim).map_err(to_py)?;
+    let g = convert::cell("goal", goal, dim).map_err(to_py)?;
     let opts = GridSearchOptions { corner_cutting, heuristic_weight, max_expansions, deadline_s };
     let plan = guard(py, move || {
         let t0 = Instant::now();
-        let found = GRID_SEARCH.with(|cell| grid_astar(&grid, s, g, &opts, &mut cell.borrow_mut()))?;
+        let found = GRID_SEARCH.with(|cell| map.astar(s, g, &opts, &mut cell.borrow_mut()))?;
         let status = match found.status {
             SearchStatus::Found => Status::Exact,
             SearchStatus::NoPath => Status::Infeasible,
             SearchStatus::Budget | SearchStatus::Deadline => Status::Timeout,
         };
-        let mut plan = Plan::new("astar", grid.dim, status);
+        let mut plan = Plan::new("astar", dim, status);
         plan.path.points = found.nodes.iter().map(|c| [c[0] as f64, c[1] as f64, c[2] as f64]).collect();
         plan.source = vec![Source::Astar; plan.path.points.len()];
         plan.length = polyline_length(&plan.path.points);
