@@ -112,16 +112,21 @@ def animate_plan(plan: Plan, path: str | Path, frames: int = 120, fps: int = 12)
             if "center" not in o or "radius" not in o:
                 continue
             c, r = o["center"], float(o["radius"])
-            u, v = np.mgrid[0 : 2 * np.pi : 16j, 0 : np.pi / 2 : 8j]
             zc = c[2] if len(c) > 2 else 0.0
-            ax.plot_wireframe(
-                c[0] + r * np.cos(u) * np.sin(v),
-                c[1] + r * np.sin(u) * np.sin(v),
-                zc + r * np.cos(v),
-                color="0.5" if known_at.get(i, 0) == 0 else "0.8",
-                lw=0.4,
-            )
+            top = 1.0 if o.get("kind") in ("hemisphere", "cylinder") else 2.0
+            u, v = np.mgrid[0 : 2 * np.pi : 16j, 0 : top * np.pi / 2 : 8j]
+            if o.get("kind") == "cylinder":
+                h = float(o.get("height", 1.0))
+                zz = zc + np.linspace(0, h, 8)[None, :] * np.ones_like(u)
+                xs_, ys_ = c[0] + r * np.cos(u), c[1] + r * np.sin(u)
+            else:
+                zz = zc - (r * np.cos(v) if top == 2.0 else -r * np.cos(v))
+                xs_, ys_ = c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v)
+            wf = ax.plot_wireframe(xs_, ys_, zz, color="0.8", lw=0.4)
+            # Known obstacles dark, unknown faint and dashed; updated frame by frame.
+            shown.append((i, wf, wf))
     drawn = [1]  # vertices already drawn (frames only move forward)
+    sensor_ball: list[Any] = []
     (uav,) = ax.plot([], [], "ko", ms=5) if not three_d else ax.plot([], [], [], "ko", ms=5)
     ring = Circle((0, 0), float(sensor), fill=False, ec="tab:cyan", lw=1.0) if sensor else None
     if ring is not None and not three_d:
@@ -153,8 +158,29 @@ def animate_plan(plan: Plan, path: str | Path, frames: int = 120, fps: int = 12)
                     ring.center = (p[0], p[1])
         for i, faint, solid in shown:
             known = known_at.get(i, 10**12) <= k - 1
-            solid.set_visible(known)
-            faint.set_visible(not known)
+            if faint is solid:  # a 3D wireframe: recolour it
+                solid.set_color("0.3" if known else "0.8")
+                solid.set_linestyle("-" if known else "--")
+            else:
+                solid.set_visible(known)
+                faint.set_visible(not known)
+        if three_d and sensor and len(upto):
+            p = upto[-1]
+            for old in sensor_ball:
+                old.remove()
+            sensor_ball.clear()
+            u, v = np.mgrid[0 : 2 * np.pi : 12j, 0 : np.pi : 7j]
+            r = float(sensor)
+            sensor_ball.append(
+                ax.plot_wireframe(
+                    p[0] + r * np.cos(u) * np.sin(v),
+                    p[1] + r * np.sin(u) * np.sin(v),
+                    p[2] + r * np.cos(v),
+                    color="tab:cyan",
+                    lw=0.3,
+                    alpha=0.5,
+                )
+            )
         title.set_text(f"{plan.planner}: vertex {k}/{len(pts)}  ({plan.status})")
 
     steps = _frames(len(pts), frames)
