@@ -67,6 +67,60 @@ def _patch(o: dict[str, Any], style: dict[str, Any]) -> Any:
     return None
 
 
+def _wire_3d(ax: Any, o: dict[str, Any], zmax: float) -> list[Any]:
+    """Wireframe artists of one obstacle in a 3D axes (recoloured as it becomes known)."""
+    kind = o.get("kind")
+    style: dict[str, Any] = {"color": "0.75", "lw": 0.5}
+    if kind in ("sphere", "hemisphere", "circle", "cylinder"):
+        c, r = o["center"], float(o["radius"])
+        zc = c[2] if len(c) > 2 else 0.0
+        u, v = np.mgrid[0 : 2 * np.pi : 16j, 0 : np.pi : 9j]
+        if kind == "sphere":
+            xs, ys, zs = (
+                c[0] + r * np.cos(u) * np.sin(v),
+                c[1] + r * np.sin(u) * np.sin(v),
+                zc + r * np.cos(v),
+            )
+        elif kind == "hemisphere":
+            v = v / 2
+            xs, ys, zs = (
+                c[0] + r * np.cos(u) * np.sin(v),
+                c[1] + r * np.sin(u) * np.sin(v),
+                zc + r * np.cos(v),
+            )
+        else:
+            h = float(o.get("height", zmax - zc))
+            xs, ys = c[0] + r * np.cos(u), c[1] + r * np.sin(u)
+            zs = zc + h * (v / np.pi)
+        return [ax.plot_wireframe(xs, ys, zs, **style)]
+    if kind == "box":
+        lo, hi = o["min"], o["max"]
+        xs = (lo[0], hi[0])
+        ys = (lo[1], hi[1])
+        zs = (lo[2] if len(lo) > 2 else 0.0, hi[2] if len(hi) > 2 else zmax)
+        out = []
+        for a in xs:
+            for b in ys:
+                out += ax.plot([a, a], [b, b], list(zs), **style)
+        for a in xs:
+            for z in zs:
+                out += ax.plot([a, a], list(ys), [z, z], **style)
+        for b in ys:
+            for z in zs:
+                out += ax.plot(list(xs), [b, b], [z, z], **style)
+        return out
+    if kind == "polygon":
+        ring = np.asarray(o["vertices"], dtype=float)[:, :2]
+        ring = np.vstack([ring, ring[:1]])
+        top = float(o.get("height") or zmax)
+        out = ax.plot(ring[:, 0], ring[:, 1], np.zeros(len(ring)), **style)
+        out += ax.plot(ring[:, 0], ring[:, 1], np.full(len(ring), top), **style)
+        for x, y in ring[:-1]:
+            out += ax.plot([x, x], [y, y], [0.0, top], **style)
+        return out
+    return []
+
+
 def _frames(n: int, frames: int) -> npt.NDArray[np.int64]:
     return np.unique(np.linspace(1, max(n, 1), num=max(2, min(frames, max(n, 1)))).astype(int))
 
@@ -97,6 +151,7 @@ def animate_plan(plan: Plan, path: str | Path, frames: int = 120, fps: int = 12)
     ax.set_ylabel("y north (m)")
     obstacles = scn.get("obstacles", [])
     shown: list[tuple[int, Any, Any]] = []
+    shown3d: list[tuple[int, list[Any]]] = []
     if not three_d:
         for i, o in enumerate(obstacles):
             faint, solid = _patch(o, _UNKNOWN), _patch(o, _KNOWN)
@@ -108,23 +163,11 @@ def animate_plan(plan: Plan, path: str | Path, frames: int = 120, fps: int = 12)
             faint.set_visible(known_at.get(i, 0) != 0)
             shown.append((i, faint, solid))
     else:
+        zmax = float(bounds[2][1]) if bounds and len(bounds) > 2 else 1.0
         for i, o in enumerate(obstacles):
-            if "center" not in o or "radius" not in o:
-                continue
-            c, r = o["center"], float(o["radius"])
-            zc = c[2] if len(c) > 2 else 0.0
-            top = 1.0 if o.get("kind") in ("hemisphere", "cylinder") else 2.0
-            u, v = np.mgrid[0 : 2 * np.pi : 16j, 0 : top * np.pi / 2 : 8j]
-            if o.get("kind") == "cylinder":
-                h = float(o.get("height", 1.0))
-                zz = zc + np.linspace(0, h, 8)[None, :] * np.ones_like(u)
-                xs_, ys_ = c[0] + r * np.cos(u), c[1] + r * np.sin(u)
-            else:
-                zz = zc - (r * np.cos(v) if top == 2.0 else -r * np.cos(v))
-                xs_, ys_ = c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v)
-            wf = ax.plot_wireframe(xs_, ys_, zz, color="0.8", lw=0.4)
-            # Known obstacles dark, unknown faint and dashed; updated frame by frame.
-            shown.append((i, wf, wf))
+            artists = _wire_3d(ax, o, zmax)
+            if artists:
+                shown3d.append((i, artists))
     drawn = [1]  # vertices already drawn (frames only move forward)
     sensor_ball: list[Any] = []
     (uav,) = ax.plot([], [], "ko", ms=5) if not three_d else ax.plot([], [], [], "ko", ms=5)
@@ -158,12 +201,13 @@ def animate_plan(plan: Plan, path: str | Path, frames: int = 120, fps: int = 12)
                     ring.center = (p[0], p[1])
         for i, faint, solid in shown:
             known = known_at.get(i, 10**12) <= k - 1
-            if faint is solid:  # a 3D wireframe: recolour it
-                solid.set_color("0.3" if known else "0.8")
-                solid.set_linestyle("-" if known else "--")
-            else:
-                solid.set_visible(known)
-                faint.set_visible(not known)
+            solid.set_visible(known)
+            faint.set_visible(not known)
+        for i, artists in shown3d:
+            known = known_at.get(i, 10**12) <= k - 1
+            for art in artists:
+                art.set_color("0.25" if known else "0.75")
+                art.set_linestyle("-" if known else "--")
         if three_d and sensor and len(upto):
             p = upto[-1]
             for old in sensor_ball:
