@@ -62,38 +62,30 @@ class ScenarioError(SkyrouteError, ValueError):
     """The scenario (or another input file or array) is malformed or out of its domain."""
 
 
-class ScenarioSyntaxError(ScenarioError):
+class _LineScenarioError(ScenarioError):
+    """A scenario error located in its file: ``.line`` is 1-based (0 when unknown)."""
+
+    line: int
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        field: str | None = None,
+        value: str | None = None,
+        line: int = 0,
+    ) -> None:
+        super().__init__(message, field=field, value=value)
+        self.line = line
+
+
+class ScenarioSyntaxError(_LineScenarioError):
     """A file that cannot be parsed; ``.line`` is 1-based (0 when unknown)."""
 
-    line: int
 
-    def __init__(
-        self,
-        message: str,
-        *,
-        field: str | None = None,
-        value: str | None = None,
-        line: int = 0,
-    ) -> None:
-        super().__init__(message, field=field, value=value)
-        self.line = line
-
-
-class UnknownKeyError(ScenarioError):
-    """A key the scenario format does not know (a typo); ``.field`` names it."""
-
-    line: int
-
-    def __init__(
-        self,
-        message: str,
-        *,
-        field: str | None = None,
-        value: str | None = None,
-        line: int = 0,
-    ) -> None:
-        super().__init__(message, field=field, value=value)
-        self.line = line
+class UnknownKeyError(_LineScenarioError):
+    """A key the scenario format does not know (a typo); ``.field`` names it, ``.line``
+    locates it."""
 
 
 class InvalidValueError(ScenarioError):
