@@ -75,13 +75,13 @@ def random_world(size: int = 128, fill: float = 0.2, seed: int = 1) -> dict[str,
     }
 
 
-def _scenario(w: dict[str, Any]) -> skyroute.Scenario:
+def _scenario(w: dict[str, Any], resolution: float = 1.0) -> skyroute.Scenario:
     s = w["size"]
     raw = {
         "name": f"ompl-bench-{s}",
         "world": {
             "bounds": [[0, s], [0, s], [0, s]],
-            "resolution": 1.0,
+            "resolution": resolution,
             "obstacles": w["obstacles"],
         },
         "uav": {"radius": 0.5, "margin": 0.5},
@@ -91,9 +91,10 @@ def _scenario(w: dict[str, Any]) -> skyroute.Scenario:
     return skyroute.loads_scenario(json.dumps(raw), format="json")
 
 
-def run_skyroute(w: dict[str, Any], repeats: int = 5) -> dict[str, Any]:
-    """skyroute's any-angle plan with shortcutting: best-of-``repeats`` time."""
-    scn = _scenario(w)
+def run_skyroute(w: dict[str, Any], repeats: int = 5, resolution: float = 1.0) -> dict[str, Any]:
+    """skyroute's any-angle plan with shortcutting on a grid of ``resolution`` metres:
+    best-of-``repeats`` time."""
+    scn = _scenario(w, resolution)
     planner = "theta_star" if "theta_star" in skyroute.PLANNERS else "astar"
     times = []
     plan = None
@@ -103,7 +104,7 @@ def run_skyroute(w: dict[str, Any], repeats: int = 5) -> dict[str, Any]:
         times.append(time.perf_counter() - t)
     assert plan is not None
     return {
-        "planner": f"skyroute {planner}+shortcut",
+        "planner": f"skyroute {planner}+shortcut, {resolution:g} m grid",
         "status": plan.status,
         "length": plan.length,
         "time_s": min(times),
@@ -190,15 +191,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--size", type=int, default=128)
     p.add_argument("--fill", type=float, default=0.2)
     p.add_argument("--budget", type=float, default=1.0, help="OMPL time budget (s)")
+    p.add_argument(
+        "--resolution",
+        type=float,
+        action="append",
+        help="skyroute grid resolution in metres (repeatable; default 1 and 2)",
+    )
     a = p.parse_args(argv)
     w = random_world(a.size, a.fill, a.seed)
     print(f"world {a.size}^3, {len(w['obstacles'])} obstacles, fill {w['fill']:.1%}, seed {a.seed}")
-    rows = [run_skyroute(w)]
+    rows = [run_skyroute(w, resolution=r) for r in (a.resolution or [1.0, 2.0])]
+    ours = len(rows)
     try:
         rows += [run_ompl(w, name, a.budget) for name in ("InformedRRTstar", "BITstar")]
     except ImportError:
         print("OMPL is not installed (pip install ompl): skyroute only")
-    best = min((r["length"] for r in rows[1:] if r["status"] == "exact"), default=math.nan)
+    best = min((r["length"] for r in rows[ours:] if r["status"] == "exact"), default=math.nan)
     print("| planner | status | length (m) | time (s) | length / best OMPL | OMPL budget / time |")
     print("|---|---|---|---|---|---|")
     for r in rows:
