@@ -87,3 +87,13 @@ def test_cli_study(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert rc == 0
     assert "| paper-2d | hybrid | 2 |" in capsys.readouterr().out
     assert (tmp_path / "study.json").is_file()
+
+
+def test_the_spec_example_flies_with_every_constraint_passing() -> None:
+    plan = skyroute.plan(skyroute.scenario_path("mission-3d"))
+    assert plan.planner == "hybrid" and plan.status == "exact"
+    names = {c["name"] for c in plan.constraints}
+    assert {"h_min", "h_max", "max_length", "max_fuel", "v_max", "a_max", "sensor_range"} <= names
+    assert {"min_segment", "max_turn_deg", "entry_tolerance_deg", "max_exposure"} <= names
+    assert all(c["ok"] for c in plan.constraints), plan.report()
+    assert plan.cost["threat"] > 0 and plan.source[-1] == "approach"
