@@ -86,6 +86,11 @@ pub struct Stats {
     /// UAV's inflation (metres; negative = the inflated UAV touches an obstacle).
     /// `None` for an empty path or a world without obstacles.
     pub min_clearance_m: Option<f64>,
+    /// Time spent in grid searches, building the known grid included (the hybrid's
+    /// escapes and replans; the search itself for `astar`/`theta_star` is `time_s`).
+    pub search_time_s: f64,
+    /// Time spent sensing (unknown environments).
+    pub sense_time_s: f64,
 }
 
 /// Something that happened during planning (a trap, an escape, a replan, ...).

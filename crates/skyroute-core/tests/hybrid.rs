@@ -71,6 +71,9 @@ fn the_u_trap_is_escaped_with_astar_and_recorded() {
     assert_eq!(p.status, Status::Exact);
     assert!(p.stats.escapes >= 1);
     assert!(p.stats.expansions > 0);
+    // The time in A* (grid build included) is reported apart, within the total.
+    assert!(p.stats.search_time_s > 0.0 && p.stats.search_time_s <= p.stats.time_s);
+    assert_eq!(p.stats.sense_time_s, 0.0); // known environment: nothing sensed
     let kinds: Vec<&str> = p.events.iter().map(|e| e.kind.as_str()).collect();
     assert!(kinds.contains(&"local_minimum"), "{kinds:?}");
     assert!(kinds.contains(&"escape_started"), "{kinds:?}");
@@ -99,6 +102,7 @@ fn unknown_environments_sense_as_they_fly() {
     let scn = with_sensor(load("traps/u_trap.toml"), 15.0);
     let p = hybrid(&scn);
     assert_eq!(p.status, Status::Exact);
+    assert!(p.stats.sense_time_s > 0.0 && p.stats.sense_time_s <= p.stats.time_s);
     let sensed = p.events.iter().filter(|e| e.kind == "sensed_obstacle").count();
     assert_eq!(sensed, scn.world.obstacles.len(), "every wall of the U is seen on the way");
     // The walls are sensed on the way in, before the field is trapped at the U's bottom.

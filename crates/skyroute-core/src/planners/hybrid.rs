@@ -375,7 +375,15 @@ enum End {
 impl<'a> Flight<'a> {
     /// Senses from the current position: what became known.
     fn sense(&mut self, at: P3) -> Sensed {
-        let shapes = self.sense_shapes(at);
+        // Voxel sensing times itself (it is skipped until the UAV has moved half a cell).
+        let shapes = if self.sensed.is_some() {
+            let t0 = std::time::Instant::now();
+            let new = self.sense_shapes(at);
+            self.sense_s += t0.elapsed().as_secs_f64();
+            new
+        } else {
+            false
+        };
         let voxels = self.sense_voxels(at);
         Sensed { shapes, voxels }
     }
@@ -769,6 +777,8 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
         f.route_s, f.searches, f.grid_builds, f.grid_build_s, f.sense_s
     ));
     f.plan.events.push(e);
+    f.plan.stats.search_time_s = f.route_s;
+    f.plan.stats.sense_time_s = f.sense_s;
     let mut plan = f.plan;
     plan.status = status;
     plan.stats.steps = apf.steps();
