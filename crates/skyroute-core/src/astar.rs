@@ -250,6 +250,13 @@ impl AStar {
         Self::default()
     }
 
+    /// Buffers for graphs of `n` nodes, allocated zeroed: pages are only touched where a
+    /// search goes (see [`GridSearch::for_map`]), so a one-off search on a large graph
+    /// does not pay for initialising every node.
+    pub fn with_nodes(n: usize) -> Self {
+        AStar { stamp: vec![0; n], g: vec![0.0; n], parent: vec![0; n], generation: 0, heap: MinHeap::default() }
+    }
+
     /// Starts a query over `n` nodes: grows the buffers and bumps the generation.
     fn begin(&mut self, n: usize) -> (u32, u32) {
         if self.stamp.len() < n {

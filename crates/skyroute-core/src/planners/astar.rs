@@ -110,7 +110,7 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
         max_expansions: cfg.max_expansions,
         deadline_s: deadline.remaining_s(),
     };
-    let mut search = GridSearch::new();
+    let mut search = GridSearch::for_map(&map);
     let found = map.astar_moves(s, g, &opts, params.allow_diagonal, &GridCost::Mission(&cost), &mut search)?;
     let status = match found.status {
         SearchStatus::Found => Status::Exact,

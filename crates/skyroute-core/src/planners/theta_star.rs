@@ -45,68 +45,114 @@ use crate::plan::{Event, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
 use crate::world::World;
 
-/// A rasterised world as an any-angle search graph (node id = the grid's index).
+/// A rasterised world as an any-angle search graph. Node ids index a copy of the grid
+/// padded with one blocked cell on every side (no bounds checks in the hot loop); each
+/// expansion reads its 3x3(x3) neighbourhood once into a bit mask, and a move is allowed
+/// when every cell of the box it spans is free (the no-corner-cutting rule).
 pub struct ThetaGraph<'a> {
-    grid: &'a Grid,
     world: &'a World,
     cost: CostModel,
+    dim: usize,
+    pdims: [usize; 3],
+    origin: P3,
+    res: f64,
+    /// 1 = free, padded layout.
+    free: Vec<u8>,
+    /// Neighbourhood cells: (bit, id offset).
+    nb: Vec<(u32, isize)>,
+    /// Moves: id offset, the neighbourhood bits that must be free, the fuel-only cost.
+    moves: Vec<(isize, u32, f64)>,
+    /// Threats or an altitude cost make segment costs position-dependent.
+    plain: bool,
     goal: u32,
     goal_p: P3,
-    /// Per move: offset in the grid's index, the cells that must be free (the box it
-    /// spans, the no-corner-cutting rule), and its delta.
-    moves: Vec<([i64; 3], Vec<[i64; 3]>)>,
     h_scale: f64,
 }
 
 impl<'a> ThetaGraph<'a> {
-    pub fn new(grid: &'a Grid, world: &'a World, cost: CostModel, goal: [usize; 3]) -> Self {
-        let zs: &[i64] = if grid.dim == 3 { &[-1, 0, 1] } else { &[0] };
-        let mut moves = Vec::new();
-        for &dz in zs {
-            for dy in -1..=1i64 {
-                for dx in -1..=1i64 {
-                    let d = [dx, dy, dz];
-                    if d == [0, 0, 0] {
-                        continue;
-                    }
-                    let mut need = Vec::new();
-                    for &ez in zs {
-                        for ey in -1..=1i64 {
-                            for ex in -1..=1i64 {
-                                let e = [ex, ey, ez];
-                                if e != [0, 0, 0] && (0..3).all(|k| e[k] == 0 || e[k] == d[k]) {
-                                    need.push(e);
-                                }
-                            }
-                        }
-                    }
-                    moves.push((d, need));
+    pub fn new(grid: &Grid, world: &'a World, cost: CostModel, goal: [usize; 3]) -> Self {
+        let dim = grid.dim;
+        let s = grid.size;
+        let pdims = if dim == 3 { [s[0] + 2, s[1] + 2, s[2] + 2] } else { [s[0] + 2, s[1] + 2, 1] };
+        let zpad = usize::from(dim == 3);
+        let mut free = vec![0u8; pdims[0] * pdims[1] * pdims[2]];
+        for z in 0..s[2] {
+            for y in 0..s[1] {
+                for x in 0..s[0] {
+                    let i = (x + 1) + pdims[0] * ((y + 1) + pdims[1] * (z + zpad));
+                    free[i] = u8::from(!grid.blocked[grid.index([x, y, z])]);
                 }
             }
         }
-        let goal_id = grid.index(goal) as u32;
-        ThetaGraph {
-            grid,
+        let zs: &[i64] = if dim == 3 { &[-1, 0, 1] } else { &[0] };
+        let off = |d: [i64; 3]| d[0] as isize + pdims[0] as isize * (d[1] as isize + pdims[1] as isize * d[2] as isize);
+        let bit = |d: [i64; 3]| ((d[0] + 1) + 3 * (d[1] + 1) + 9 * (d[2] + 1)) as u32;
+        let mut deltas = Vec::new();
+        for &dz in zs {
+            for dy in -1..=1i64 {
+                for dx in -1..=1i64 {
+                    if [dx, dy, dz] != [0, 0, 0] {
+                        deltas.push([dx, dy, dz]);
+                    }
+                }
+            }
+        }
+        let nb = deltas.iter().map(|&d| (bit(d), off(d))).collect();
+        let moves = deltas
+            .iter()
+            .map(|&d| {
+                let need = deltas
+                    .iter()
+                    .filter(|e| (0..3).all(|k| e[k] == 0 || e[k] == d[k]))
+                    .fold(0u32, |m, &e| m | (1 << bit(e)));
+                let b = [d[0] as f64 * grid.resolution, d[1] as f64 * grid.resolution, d[2] as f64 * grid.resolution];
+                (off(d), need, cost.w_fuel * cost.segment_fuel([0.0; 3], b))
+            })
+            .collect();
+        let plain = (cost.w_threat == 0.0 || world.threats.is_empty()) && cost.w_altitude == 0.0;
+        let mut g = ThetaGraph {
             world,
             cost,
-            goal: goal_id,
-            goal_p: grid.point(goal),
+            dim,
+            pdims,
+            origin: grid.origin,
+            res: grid.resolution,
+            free,
+            nb,
             moves,
+            plain,
+            goal: 0,
+            goal_p: grid.point(goal),
             h_scale: cost.w_fuel * cost.fuel_per_m,
-        }
+        };
+        g.goal = g.id(goal);
+        g
+    }
+
+    /// The node id of grid coordinates.
+    #[inline]
+    pub fn id(&self, c: [usize; 3]) -> u32 {
+        let z = if self.dim == 3 { c[2] + 1 } else { 0 };
+        ((c[0] + 1) + self.pdims[0] * ((c[1] + 1) + self.pdims[1] * z)) as u32
+    }
+
+    /// Grid coordinates of a node id.
+    #[inline]
+    pub fn coord(&self, id: u32) -> [usize; 3] {
+        let i = id as usize;
+        let (px, py) = (self.pdims[0], self.pdims[1]);
+        let z = if self.dim == 3 { i / (px * py) - 1 } else { 0 };
+        [i % px - 1, (i / px) % py - 1, z]
     }
 
     #[inline]
-    fn free_at(&self, c: [i64; 3]) -> bool {
-        let s = self.grid.size;
-        (0..3).all(|k| c[k] >= 0 && (c[k] as usize) < s[k])
-            && !self.grid.blocked[self.grid.index([c[0] as usize, c[1] as usize, c[2] as usize])]
-    }
-
-    #[inline]
-    fn icoord(&self, id: u32) -> [i64; 3] {
-        let c = self.grid.coord(id as usize);
-        [c[0] as i64, c[1] as i64, c[2] as i64]
+    fn point(&self, id: u32) -> P3 {
+        let c = self.coord(id);
+        [
+            self.origin[0] + c[0] as f64 * self.res,
+            self.origin[1] + c[1] as f64 * self.res,
+            self.origin[2] + c[2] as f64 * self.res,
+        ]
     }
 
     /// The mission cost of the straight segment between two points.
@@ -117,37 +163,40 @@ impl<'a> ThetaGraph<'a> {
             c += self.cost.w_altitude * CostModel::segment_altitude(self.world, a, b);
         }
         if self.cost.w_threat > 0.0 && !self.world.threats.is_empty() {
-            c += self.cost.w_threat * CostModel::segment_exposure(self.world, a, b, 0.5 * self.grid.resolution);
+            c += self.cost.w_threat * CostModel::segment_exposure(self.world, a, b, 0.5 * self.res);
         }
         c
     }
 
     /// True when the straight segment between nodes `a` and `b` crosses only free node
-    /// cells (Amanatides-Woo; at most `|b - a|_1 + 1` cells).
-    pub fn line_of_sight(&self, a: [i64; 3], b: [i64; 3]) -> bool {
-        let dim = self.grid.dim;
-        let mut cell = a;
-        let mut step = [0i64; 3];
+    /// cells (Amanatides-Woo; at most `|b - a|_1 + 1` cells, all inside the box the two
+    /// nodes span, so the padding is never crossed).
+    pub fn line_of_sight(&self, a: u32, b: u32) -> bool {
+        let (ca, cb) = (self.coord(a), self.coord(b));
+        let stride = [1isize, self.pdims[0] as isize, (self.pdims[0] * self.pdims[1]) as isize];
+        let mut id = a as isize;
+        let mut step = [0isize; 3];
         let mut t_next = [f64::INFINITY; 3];
         let mut t_delta = [f64::INFINITY; 3];
-        for k in 0..dim {
-            let d = (b[k] - a[k]) as f64;
+        let mut n = 0usize;
+        for k in 0..self.dim {
+            let d = cb[k] as f64 - ca[k] as f64;
             if d != 0.0 {
-                step[k] = d.signum() as i64;
+                step[k] = if d > 0.0 { stride[k] } else { -stride[k] };
                 t_delta[k] = 1.0 / d.abs();
                 t_next[k] = 0.5 / d.abs();
+                n += d.abs() as usize;
             }
         }
-        let n: i64 = (0..dim).map(|k| (b[k] - a[k]).abs()).sum();
         for _ in 0..=n {
-            if !self.free_at(cell) {
+            if self.free[id as usize] == 0 {
                 return false;
             }
-            if cell == b {
+            if id == b as isize {
                 return true;
             }
             let mut k = 0;
-            for j in 1..dim {
+            for j in 1..self.dim {
                 if t_next[j] < t_next[k] {
                     k = j;
                 }
@@ -155,7 +204,7 @@ impl<'a> ThetaGraph<'a> {
             if t_next[k] > 1.0 {
                 return true;
             }
-            cell[k] += step[k];
+            id += step[k];
             t_next[k] += t_delta[k];
         }
         true
@@ -166,11 +215,11 @@ impl Graph for ThetaGraph<'_> {
     const ANY_ANGLE: bool = true;
 
     fn num_nodes(&self) -> usize {
-        self.grid.len()
+        self.free.len()
     }
 
     fn heuristic(&self, node: u32) -> f64 {
-        self.h_scale * dist(self.grid.point(self.grid.coord(node as usize)), self.goal_p)
+        self.h_scale * dist(self.point(node), self.goal_p)
     }
 
     fn is_goal(&self, node: u32) -> bool {
@@ -178,32 +227,32 @@ impl Graph for ThetaGraph<'_> {
     }
 
     fn successors<F: FnMut(u32, f64)>(&self, node: u32, mut visit: F) {
-        let c = self.icoord(node);
-        let p = self.grid.point(self.grid.coord(node as usize));
-        for (d, need) in &self.moves {
-            let t = [c[0] + d[0], c[1] + d[1], c[2] + d[2]];
-            if !need.iter().all(|e| self.free_at([c[0] + e[0], c[1] + e[1], c[2] + e[2]])) {
+        let mut mask = 0u32;
+        for &(bit, off) in &self.nb {
+            mask |= (self.free[(node as isize + off) as usize] as u32) << bit;
+        }
+        let p = if self.plain { [0.0; 3] } else { self.point(node) };
+        for &(off, need, fuel) in &self.moves {
+            if mask & need != need {
                 continue;
             }
-            let tc = [t[0] as usize, t[1] as usize, t[2] as usize];
-            visit(self.grid.index(tc) as u32, self.segment_cost(p, self.grid.point(tc)));
+            let t = (node as isize + off) as u32;
+            let c = if self.plain { fuel } else { self.segment_cost(p, self.point(t)) };
+            visit(t, c);
         }
     }
 
     fn direct_cost(&self, from: u32, to: u32) -> f64 {
-        self.segment_cost(
-            self.grid.point(self.grid.coord(from as usize)),
-            self.grid.point(self.grid.coord(to as usize)),
-        )
+        self.segment_cost(self.point(from), self.point(to))
     }
 
     fn visible(&self, from: u32, to: u32) -> bool {
-        let (a, b) = (self.icoord(from), self.icoord(to));
+        let (a, b) = (self.coord(from), self.coord(to));
         // Grid neighbours were checked by `successors` (corner rule included).
-        if (0..3).all(|k| (a[k] - b[k]).abs() <= 1) {
+        if (0..3).all(|k| a[k].abs_diff(b[k]) <= 1) {
             return true;
         }
-        self.line_of_sight(a, b)
+        self.line_of_sight(from, to)
     }
 }
 
@@ -232,7 +281,7 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
     };
     let graph = ThetaGraph::new(&grid, &scn.world, scn.cost, g);
     let limits = SearchLimits { heuristic_weight, max_expansions: cfg.max_expansions, deadline };
-    let found = AStar::new().run(&graph, grid.index(s) as u32, &limits)?;
+    let found = AStar::with_nodes(graph.num_nodes()).run(&graph, graph.id(s), &limits)?;
     plan.stats.expansions = found.expansions;
     plan.status = match found.status {
         SearchStatus::Found => Status::Exact,
@@ -247,7 +296,7 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
     }
     let mut points = vec![scn.start];
     for &id in &found.path {
-        let p = grid.point(grid.coord(id as usize));
+        let p = grid.point(graph.coord(id));
         if points.last() != Some(&p) {
             points.push(p);
         }
