@@ -68,4 +68,5 @@ def astar(
     heuristic_weight: float = 1.0,
     max_expansions: int | None = None,
     deadline_s: float | None = None,
+    algorithm: str = "astar",
 ) -> dict[str, Any]: ...

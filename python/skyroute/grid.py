@@ -100,6 +100,7 @@ def astar(
     heuristic_weight: float = 1.0,
     max_expansions: int | None = None,
     deadline_s: float | None = None,
+    algorithm: str = "astar",
 ) -> Plan:
     """Grid A* between two cells of an occupancy grid (8-/26-connected, octile metric).
 
@@ -108,6 +109,10 @@ def astar(
     path is in cell coordinates. Without ``corner_cutting`` a diagonal move may not pass
     a blocked cell. A budget that runs out gives status ``"timeout"``; no path,
     ``"infeasible"``.
+
+    ``algorithm="jps"`` runs Jump Point Search (2D only): the same optimal cost as
+    ``"astar"`` (ties may pick another path of equal length), the full cell-by-cell path,
+    usually far faster on open grids; ``expansions`` then counts jump points.
 
     >>> import numpy as np, skyroute
     >>> occ = np.zeros((10, 10), dtype=bool); occ[5, :8] = True
@@ -126,5 +131,6 @@ def astar(
         heuristic_weight=heuristic_weight,
         max_expansions=max_expansions,
         deadline_s=deadline_s,
+        algorithm=algorithm,
     )
     return Plan(result)

@@ -171,13 +171,15 @@ thread_local! {
 
 /// Grid A* between two cells of an occupancy array (bool or uint8, indexed `[x, y]` or
 /// `[x, y, z]`, non-zero = blocked). Returns the plan dict; the path is in cell units.
+/// `algorithm="jps"` runs Jump Point Search instead (2D only; the same optimal cost, the
+/// full cell-by-cell path).
 ///
 /// >>> import numpy as np, skyroute
 /// >>> d = skyroute._core.astar(np.zeros((3, 3), dtype=bool), [0, 0], [2, 2])
 /// >>> d["status"], d["path"].tolist()
 /// ('exact', [[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])
 #[pyfunction]
-#[pyo3(signature = (occupancy, start, goal, corner_cutting=false, heuristic_weight=1.0, max_expansions=None, deadline_s=None))]
+#[pyo3(signature = (occupancy, start, goal, corner_cutting=false, heuristic_weight=1.0, max_expansions=None, deadline_s=None, algorithm="astar"))]
 #[allow(clippy::too_many_arguments)]
 fn astar<'py>(
     py: Python<'py>,
@@ -188,8 +190,16 @@ fn astar<'py>(
     heuristic_weight: f64,
     max_expansions: Option<i64>,
     deadline_s: Option<f64>,
+    algorithm: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let to_py = |e| errors::to_py(py, e);
+    let jps = match algorithm {
+        "astar" => false,
+        "jps" => true,
+        other => {
+            return Err(to_py(skyroute_core::Error::invalid("algorithm", other, "must be \"astar\" or \"jps\"")));
+        }
+    };
     let max_expansions = convert::count("max_expansions", max_expansions).map_err(to_py)?;
     // The array is read once, in its own order, into the search map (no copy to a grid).
     let map = convert::occupancy_map("occupancy", occupancy).map_err(to_py)?;
@@ -199,7 +209,14 @@ fn astar<'py>(
     let opts = GridSearchOptions { corner_cutting, heuristic_weight, max_expansions, deadline_s };
     let plan = guard(py, move || {
         let t0 = Instant::now();
-        let found = GRID_SEARCH.with(|cell| map.astar(s, g, &opts, &mut cell.borrow_mut()))?;
+        let found = GRID_SEARCH.with(|cell| {
+            let search = &mut cell.borrow_mut();
+            if jps {
+                map.jps(s, g, &opts, search)
+            } else {
+                map.astar(s, g, &opts, search)
+            }
+        })?;
         let status = match found.status {
             SearchStatus::Found => Status::Exact,
             SearchStatus::NoPath => Status::Infeasible,

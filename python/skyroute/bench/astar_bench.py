@@ -25,6 +25,10 @@ Times are wall-clock, the best of ``--repeat`` runs: ``skyroute`` is the whole
 result); ``tcod`` is graph construction + ``Pathfinder`` + ``path_to``, and
 ``tcod search`` the ``path_to`` call alone. The ratio is tcod / skyroute.
 
+On the 2D grids ``skyroute.astar(..., algorithm="jps")`` (Jump Point Search) is timed
+too, the same whole call; its cost must equal A*'s (1e-9 relative), and ``jps ratio`` is
+tcod / jps (3D has no JPS: ``-``).
+
 Run it as ``python -m skyroute.bench.astar_bench`` (``--quick`` for small grids).
 
 >>> rows = run([("2d", 64, 0.25), ("3d", 16, 0.2)], repeat=1)
@@ -32,6 +36,8 @@ Run it as ``python -m skyroute.bench.astar_bench`` (``--quick`` for small grids)
 ['corner cutting', 'no corner cutting']
 >>> all(r["skyroute_length"] <= r["tcod_length"] + 1e-9 for r in rows)
 True
+>>> [math.isfinite(r["jps_s"]) for r in rows]
+[True, True, False, False]
 """
 
 from __future__ import annotations
@@ -188,6 +194,21 @@ def bench_one(occ: npt.NDArray[np.bool_], corner_cutting: bool, repeat: int) -> 
     t_search = min([t_search, *searches])
     if len(path) == 0 or tuple(path[-1]) != goal:
         raise RuntimeError("tcod found no path on a solvable benchmark grid")
+    t_jps, jps = math.nan, None
+    if occ.ndim == 2:
+        t_jps, jps = _best(
+            lambda: skyroute.astar(
+                occ, start, goal, corner_cutting=corner_cutting, algorithm="jps"
+            ),
+            repeat,
+        )
+        if jps.status != "exact" or not math.isclose(
+            float(jps.length), float(plan.length), rel_tol=1e-9
+        ):
+            raise RuntimeError(
+                f"skyroute.astar(algorithm='jps'): status {jps.status!r}, length "
+                f"{float(jps.length)} against A*'s {float(plan.length)}"
+            )
     return {
         "grid": "x".join(map(str, occ.shape)),
         "blocked": float(occ.mean()),
@@ -200,6 +221,10 @@ def bench_one(occ: npt.NDArray[np.bool_], corner_cutting: bool, repeat: int) -> 
         "skyroute_length": float(plan.length),
         "tcod_length": exact_length(path),
         "expansions": int(plan.stats.get("expansions", 0)),
+        "jps_s": t_jps,
+        "jps_ratio": t_tcod / t_jps,
+        "jps_length": float(jps.length) if jps is not None else math.nan,
+        "jps_expansions": int(jps.stats.get("expansions", 0)) if jps is not None else 0,
     }
 
 
@@ -218,7 +243,8 @@ def run(
 def format_table(rows: Sequence[dict[str, Any]]) -> str:
     head = (
         f"{'grid':>12} {'blocked':>7} {'mode':>18} {'skyroute ms':>11} {'tcod ms':>9} "
-        f"{'(search)':>9} {'ratio':>7} {'(search)':>8} {'skyroute len':>13} {'tcod len':>11}"
+        f"{'(search)':>9} {'ratio':>7} {'(search)':>8} {'skyroute len':>13} {'tcod len':>11} "
+        f"{'jps ms':>8} {'jps ratio':>9}"
     )
     lines = [head, "-" * len(head)]
     for r in rows:
@@ -227,7 +253,12 @@ def format_table(rows: Sequence[dict[str, Any]]) -> str:
             f"{1e3 * r['skyroute_s']:11.2f} {1e3 * r['tcod_s']:9.1f} "
             f"{1e3 * r['tcod_search_s']:9.1f} "
             f"{r['ratio']:6.1f}x {r['ratio_search']:7.1f}x "
-            f"{r['skyroute_length']:13.4f} {r['tcod_length']:11.4f}"
+            f"{r['skyroute_length']:13.4f} {r['tcod_length']:11.4f} "
+            + (
+                f"{1e3 * r['jps_s']:8.2f} {r['jps_ratio']:8.1f}x"
+                if math.isfinite(r["jps_s"])
+                else f"{'-':>8} {'-':>9}"
+            )
         )
     return "\n".join(lines)
 
