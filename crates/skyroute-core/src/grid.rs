@@ -191,6 +191,12 @@ impl Grid {
     /// one `z` interval known in closed form, so only its two end nodes are tested with
     /// the signed distance (which keeps the result exactly that of the per-node test).
     pub fn block_shape(&mut self, shape: &Shape, inflation: f64) -> usize {
+        self.block_shape_with(shape, inflation, |_| {})
+    }
+
+    /// As [`Grid::block_shape`], calling `on_block` with each node it newly blocks (a
+    /// search map kept in step with the grid updates just those).
+    pub fn block_shape_with(&mut self, shape: &Shape, inflation: f64, mut on_block: impl FnMut([usize; 3])) -> usize {
         let (lo, hi) = shape.aabb();
         let res = self.resolution;
         let pad = inflation + 1e-9 * res;
@@ -249,6 +255,7 @@ impl Grid {
                     if interior || shape.signed_distance(self.point([x, y, z]), dim).0 < inflation {
                         self.blocked[i] = true;
                         n += 1;
+                        on_block([x, y, z]);
                     }
                 }
             }

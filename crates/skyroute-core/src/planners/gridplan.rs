@@ -1,12 +1,11 @@
 //! Grid helpers shared by the planners that search a rasterised world (`astar`,
-//! `hybrid`): the edge-certified inflation, incremental rasterisation of one shape, the
+//! `hybrid`): the edge-certified inflation, the planning grid, the
 //! altitude band, and connecting a continuous point to the grid.
 
 use super::apf::ObstacleSet;
 use crate::geom::{dist, P3};
 use crate::grid::Grid;
 use crate::scenario::Scenario;
-use crate::shapes::Shape;
 
 /// The inflation that makes every edge between free grid nodes safe: the world's
 /// clearance is 1-Lipschitz, so when both ends of an edge of length `L` keep clearance
@@ -30,12 +29,6 @@ pub fn grid_inflation(world: &crate::world::World, inflation: f64, corner_cuttin
     } else {
         certified_inflation(inflation, world.resolution, world.dim)
     }
-}
-
-/// Blocks every node of `grid` within `inflation` of `shape` ([`Grid::block_shape`]).
-#[inline]
-pub fn block_shape(grid: &mut Grid, shape: &Shape, inflation: f64) -> usize {
-    grid.block_shape(shape, inflation)
 }
 
 /// Blocks the nodes outside the altitude band (3D): below `terrain + h_min`, above

@@ -83,7 +83,7 @@
 //! ```
 
 use super::apf::{ApfStepper, ObstacleSet, StepOutcome, VoxelSet};
-use super::gridplan::{block_outside_band, block_shape, connect_node, grid_inflation, planning_grid};
+use super::gridplan::{block_outside_band, connect_node, grid_inflation, planning_grid};
 use super::Deadline;
 use crate::astar::{GridCost, GridMap, GridSearch, GridSearchOptions, MissionCost, SearchStatus};
 use crate::error::{Error, Result};
@@ -159,26 +159,8 @@ impl KnownMap {
 
     /// Blocks the nodes within `inflation` of `shape` in the grid and the search map.
     fn block_shape(&mut self, shape: &crate::shapes::Shape, inflation: f64) {
-        if block_shape(&mut self.grid, shape, inflation) == 0 {
-            return;
-        }
-        let (lo, hi) = shape.aabb();
-        let pad = inflation + 1e-9 * self.grid.resolution;
-        let Some((a, b)) =
-            self.grid.node_range([lo[0] - pad, lo[1] - pad, lo[2] - pad], [hi[0] + pad, hi[1] + pad, hi[2] + pad])
-        else {
-            return;
-        };
-        for z in a[2]..=b[2] {
-            for y in a[1]..=b[1] {
-                for x in a[0]..=b[0] {
-                    let c = [x, y, z];
-                    if self.grid.blocked[self.grid.index(c)] {
-                        self.map.set_blocked(c, true);
-                    }
-                }
-            }
-        }
+        let map = &mut self.map;
+        self.grid.block_shape_with(shape, inflation, |c| map.set_blocked(c, true));
     }
 
     /// Blocks the nodes of the newly known voxel `v` of `truth`.
@@ -519,7 +501,7 @@ impl<'a> Flight<'a> {
                 }
                 let mut g = Grid::rasterise(&empty, self.grid_inflation)?;
                 for &i in self.sensed.iter().flat_map(|(k, _)| &k.order) {
-                    block_shape(&mut g, &world.obstacles[i], self.grid_inflation);
+                    g.block_shape(&world.obstacles[i], self.grid_inflation);
                 }
                 if let Some(vs) = &self.voxels {
                     block_outside_map(&mut g, vs.truth);
