@@ -99,35 +99,32 @@ struct RawGeo {
     origin: Vec<f64>,
 }
 
+/// The `[uav]` table; every key defaults to [`Uav::default`].
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 struct RawUav {
-    #[serde(default = "half")]
     radius: f64,
-    #[serde(default = "half")]
     margin: f64,
     sensor_range: Option<f64>,
-    #[serde(default)]
     v_min: f64,
-    #[serde(default = "ten")]
     v_max: f64,
-    #[serde(default = "three")]
     a_max: f64,
-    mass_kg: Option<f64>,
-    hover_power_w: Option<f64>,
+    mass_kg: f64,
+    hover_power_w: f64,
 }
 
 impl Default for RawUav {
     fn default() -> Self {
+        let d = Uav::default();
         RawUav {
-            radius: 0.5,
-            margin: 0.5,
-            sensor_range: None,
-            v_min: 0.0,
-            v_max: 10.0,
-            a_max: 3.0,
-            mass_kg: None,
-            hover_power_w: None,
+            radius: d.radius,
+            margin: d.margin,
+            sensor_range: d.sensor_range,
+            v_min: d.v_min,
+            v_max: d.v_max,
+            a_max: d.a_max,
+            mass_kg: d.mass_kg,
+            hover_power_w: d.hover_power_w,
         }
     }
 }
@@ -178,15 +175,6 @@ impl Default for RawPlanner {
 
 fn one() -> f64 {
     1.0
-}
-fn half() -> f64 {
-    0.5
-}
-fn ten() -> f64 {
-    10.0
-}
-fn three() -> f64 {
-    3.0
 }
 fn default_planner() -> String {
     DEFAULT_PLANNER.to_string()
@@ -484,8 +472,8 @@ impl Scenario {
             v_min: u.v_min,
             v_max: u.v_max,
             a_max: u.a_max,
-            mass_kg: check_positive("uav.mass_kg", u.mass_kg.unwrap_or(1.5))?,
-            hover_power_w: check_non_negative("uav.hover_power_w", u.hover_power_w.unwrap_or(180.0))?,
+            mass_kg: check_positive("uav.mass_kg", u.mass_kg)?,
+            hover_power_w: check_non_negative("uav.hover_power_w", u.hover_power_w)?,
         };
 
         let start = vec_dim("mission.start", &raw.mission.start, dim)?;
