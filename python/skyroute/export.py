@@ -357,10 +357,10 @@ def _mission_items(
     return items, [takeoff_alt_m]
 
 
-def _qgc(plan: dict[str, Any], origin: tuple[float, float, float], opts: dict[str, Any]) -> str:
-    firmware = str(opts.get("firmware", "px4")).lower()
-    if firmware not in FIRMWARE:
-        raise ExportError(f"firmware = {firmware!r}: must be 'px4' or 'ardupilot'")
+def _items_from_opts(
+    plan: dict[str, Any], origin: tuple[float, float, float], opts: dict[str, Any]
+) -> list[dict[str, Any]]:
+    """The mission items of the export options shared by the QGC and WPL formats."""
     items, _ = _mission_items(
         plan,
         origin,
@@ -370,6 +370,14 @@ def _qgc(plan: dict[str, Any], origin: tuple[float, float, float], opts: dict[st
         end=opts["end"],
         skip_ground_start=opts.get("skip_ground_start", True),
     )
+    return items
+
+
+def _qgc(plan: dict[str, Any], origin: tuple[float, float, float], opts: dict[str, Any]) -> str:
+    firmware = str(opts.get("firmware", "px4")).lower()
+    if firmware not in FIRMWARE:
+        raise ExportError(f"firmware = {firmware!r}: must be 'px4' or 'ardupilot'")
+    items = _items_from_opts(plan, origin, opts)
     uav = _scenario(plan).get("uav") or {}
     v = float(uav.get("v_max", 5.0) or 5.0)
     circles, polygons = [], []
@@ -479,15 +487,7 @@ def read_qgc(text: str) -> dict[str, Any]:
 
 
 def _wpl(plan: dict[str, Any], origin: tuple[float, float, float], opts: dict[str, Any]) -> str:
-    items, _ = _mission_items(
-        plan,
-        origin,
-        simplify=opts["simplify"],
-        altitude_m=opts["altitude_m"],
-        takeoff_alt_m=opts.get("takeoff_alt_m"),
-        end=opts["end"],
-        skip_ground_start=opts.get("skip_ground_start", True),
-    )
+    items = _items_from_opts(plan, origin, opts)
 
     def row(i: int, current: int, frame: int, cmd: int, params: list[Any]) -> str:
         p = [0.0 if v is None else float(v) for v in params]
