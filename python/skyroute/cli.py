@@ -97,12 +97,15 @@ def _write_outputs(
         print(f"wrote {png}")
 
 
-def _plan(scenario: str | Path, args: argparse.Namespace) -> skyroute.Plan:
+def _plan(
+    scenario: str | Path, args: argparse.Namespace
+) -> tuple[skyroute.Scenario, skyroute.Plan]:
+    """The loaded (re-seeded) scenario and its plan."""
     scn = skyroute.load_scenario(scenario)
     if getattr(args, "seed", None) is not None:
         scn.reseed(args.seed)
     params: dict[str, Any] = dict(getattr(args, "param", None) or [])
-    return skyroute.plan(
+    return scn, skyroute.plan(
         scn,
         getattr(args, "planner", None),
         max_steps=getattr(args, "max_steps", None),
@@ -113,14 +116,11 @@ def _plan(scenario: str | Path, args: argparse.Namespace) -> skyroute.Plan:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    plan = _plan(args.scenario, args)
+    scn, plan = _plan(args.scenario, args)
     print(_summary(plan))
     if args.report:
         print()
         print(plan.report())
-    scn = skyroute.load_scenario(args.scenario) if args.field else None
-    if scn is not None and args.seed is not None:
-        scn.reseed(args.seed)
     _write_outputs(plan, args.out, args.plot, field=args.field, scenario=scn)
     if args.animate is not None:
         from skyroute.animate import animate_plan
@@ -136,7 +136,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     print(f"scenario: {DEMO_SCENARIO} ({scenario.name})")
     if getattr(args, "planner", None) is None:
         args.planner = DEMO_PLANNER
-    plan = _plan(scenario, args)
+    _, plan = _plan(scenario, args)
     print(_summary(plan))
     print()
     print(plan.report())
