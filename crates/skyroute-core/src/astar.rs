@@ -49,8 +49,10 @@ pub trait Graph {
     /// the engine link every successor `s` of a node `n` to `n`'s parent `p` directly,
     /// at the cost [`Graph::direct_cost`] gives, and check that link with
     /// [`Graph::visible`] only when `s` is expanded; a link that is not visible is
-    /// replaced by the best link from an expanded neighbour. `false` (the default)
-    /// compiles all of it away.
+    /// replaced by the best visible link from an expanded neighbour (a graph whose
+    /// successor edges are optimistic says so through `visible` for neighbours too);
+    /// a node with no visible link is put back unseen, to be reached again from a later
+    /// expansion. `false` (the default) compiles all of it away.
     const ANY_ANGLE: bool = false;
 
     /// The cost of the straight link `from -> to` (called only when `ANY_ANGLE`).
@@ -222,6 +224,66 @@ fn entry_parts(e: u128) -> (f64, u32) {
 
 const NO_PARENT: u32 = u32::MAX;
 
+/// The cheapest visible link to `node` from an expanded neighbour `nb` or from `nb`'s
+/// own parent (the straight link Theta* calls path 2: without it, a run of failed links
+/// along an obstacle falls back to neighbour after neighbour, a staircase):
+/// `(g, parent)`. `closed` gives an expanded node's `g` and parent (`None` when it is not
+/// expanded). The cheapest is tried first; the rest in cost order.
+fn best_visible_link<G: Graph>(
+    graph: &G,
+    node: u32,
+    closed: impl Fn(u32) -> Option<(f64, u32)>,
+    g_of: impl Fn(u32) -> f64,
+) -> Option<(f64, u32)> {
+    let mut cand = [(f64::INFINITY, 0u32); 64];
+    let mut n = 0;
+    let mut best = (f64::INFINITY, NO_PARENT);
+    let mut add = |k: (f64, u32)| {
+        if k.0 < best.0 {
+            best = k;
+        }
+        if n < cand.len() {
+            cand[n] = k;
+            n += 1;
+        }
+    };
+    graph.successors(node, |nb, _| {
+        if nb == node {
+            return;
+        }
+        if let Some((g, p)) = closed(nb) {
+            // The link runs nb -> node: its own cost (the edge node -> nb may differ,
+            // climbing costs more than descending).
+            add((g + graph.direct_cost(nb, node), nb));
+            if p != NO_PARENT && p != node {
+                add((g_of(p) + graph.direct_cost(p, node), p));
+            }
+        }
+    });
+    if best.1 == NO_PARENT {
+        return None;
+    }
+    if graph.visible(best.1, node) {
+        return Some(best);
+    }
+    let cand = &mut cand[..n];
+    cand.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut tried = best.1;
+    for &(g, p) in cand.iter() {
+        if !g.is_finite() {
+            break;
+        }
+        if p == tried {
+            continue;
+        }
+        tried = p;
+        if graph.visible(p, node) {
+            return Some((g, p));
+        }
+    }
+    None
+}
+
 /// The engine's reusable buffers. One `AStar` serves any number of queries on graphs of
 /// any size (it grows to the largest); nothing is cleared between queries.
 ///
@@ -349,16 +411,21 @@ impl AStar {
             if G::ANY_ANGLE {
                 let p = parent[node as usize];
                 if p != NO_PARENT && !graph.visible(p, node) {
-                    // The assumed link is blocked: take the best expanded neighbour (one
-                    // exists: the node was reached from one).
-                    let mut best_link = (f64::INFINITY, p);
-                    graph.successors(node, |nb, c| {
-                        if stamp[nb as usize] == closed && nb != node && gs[nb as usize] + c < best_link.0 {
-                            best_link = (gs[nb as usize] + c, nb);
+                    // The assumed link is blocked: take the best expanded neighbour whose
+                    // link is visible.
+                    let closed_link =
+                        |nb: u32| (stamp[nb as usize] == closed).then(|| (gs[nb as usize], parent[nb as usize]));
+                    match best_visible_link(graph, node, closed_link, |p| gs[p as usize]) {
+                        Some((g, nb)) => {
+                            gs[node as usize] = g;
+                            parent[node as usize] = nb;
                         }
-                    });
-                    gs[node as usize] = best_link.0;
-                    parent[node as usize] = best_link.1;
+                        None => {
+                            // Unseen again: a later expansion may reach it by another link.
+                            stamp[node as usize] = 0;
+                            continue;
+                        }
+                    }
                 }
             }
             let g = gs[node as usize];

@@ -227,6 +227,79 @@ impl Shape {
         }
     }
 
+    /// True when the shape is convex (its signed distance is then a convex function):
+    /// every kind but a polygon with a reflex corner.
+    pub fn is_convex(&self) -> bool {
+        let Shape::Polygon { vertices: v, .. } = self else { return true };
+        let n = v.len();
+        let mut sign = 0.0f64;
+        for i in 0..n {
+            let (a, b, c) = (v[i], v[(i + 1) % n], v[(i + 2) % n]);
+            let cross = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]);
+            if cross != 0.0 {
+                if sign != 0.0 && cross.signum() != sign {
+                    return false;
+                }
+                sign = cross.signum();
+            }
+        }
+        true
+    }
+
+    /// True when every point of the segment `a`-`b` keeps at least `inflation` from the
+    /// shape (signed distance `>= inflation`).
+    ///
+    /// Along a segment the signed distance `f(t)` of a convex shape is convex and
+    /// `|b - a|`-Lipschitz: bisection on the sign of its slope (the normal along the
+    /// segment) brackets the minimum, and the bracket's end values bound it from below,
+    /// so the answer is exact up to rounding in at most 64 steps (a touch within
+    /// `|b - a| * 2^-64` counts as blocked). Other shapes: Lipschitz bisection, at most
+    /// 2^16 pieces, blocked when undecided.
+    ///
+    /// ```
+    /// use skyroute_core::shapes::Shape;
+    /// let s = Shape::Sphere { center: [0.0, 0.0, 0.0], radius: 1.0 };
+    /// // Passing at distance 2 from the centre: clearance 1 from the surface.
+    /// assert!(s.segment_clear([-5.0, 2.0, 0.0], [5.0, 2.0, 0.0], 1.0, 3));
+    /// assert!(!s.segment_clear([-5.0, 2.0, 0.0], [5.0, 2.0, 0.0], 1.0 + 1e-9, 3));
+    /// ```
+    pub fn segment_clear(&self, a: P3, b: P3, inflation: f64, dim: usize) -> bool {
+        let d = sub(b, a);
+        let len = norm(d);
+        let at = |t: f64| [a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2]];
+        let fa = self.signed_distance(a, dim).0 - inflation;
+        let fb = self.signed_distance(b, dim).0 - inflation;
+        if !(fa >= 0.0 && fb >= 0.0) {
+            return false;
+        }
+        if !self.is_convex() {
+            return segment_clear_lipschitz(&|p| self.signed_distance(p, dim).0 - inflation, a, fa, b, fb, 16);
+        }
+        let (mut lo, mut hi, mut flo, mut fhi) = (0.0f64, 1.0f64, fa, fb);
+        for _ in 0..64 {
+            // The minimum over [lo, hi] is at least (flo + fhi - len (hi - lo)) / 2.
+            if flo + fhi >= len * (hi - lo) {
+                return true;
+            }
+            let m = 0.5 * (lo + hi);
+            let (dm, n) = self.signed_distance(at(m), dim);
+            let fm = dm - inflation;
+            if fm < 0.0 {
+                return false;
+            }
+            let slope = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
+            if slope > 0.0 {
+                (hi, fhi) = (m, fm);
+            } else if slope < 0.0 {
+                (lo, flo) = (m, fm);
+            } else {
+                // The minimum itself.
+                return true;
+            }
+        }
+        false
+    }
+
     /// The scenario-file name of the shape's kind.
     pub fn kind(&self) -> &'static str {
         match self {
@@ -238,6 +311,25 @@ impl Shape {
             Shape::Polygon { .. } => "polygon",
         }
     }
+}
+
+/// True when the 1-Lipschitz clearance `f` stays `>= 0` along `a`-`b` (`fa`, `fb` its
+/// end values): halves the segment until the end values prove each piece clear, at most
+/// `depth` times (blocked when undecided).
+pub fn segment_clear_lipschitz(f: &dyn Fn(P3) -> f64, a: P3, fa: f64, b: P3, fb: f64, depth: u32) -> bool {
+    if fa < 0.0 || fb < 0.0 {
+        return false;
+    }
+    let l = crate::geom::dist(a, b);
+    if fa + fb >= l {
+        return true;
+    }
+    if depth == 0 {
+        return false;
+    }
+    let m = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])];
+    let fm = f(m);
+    segment_clear_lipschitz(f, a, fa, m, fm, depth - 1) && segment_clear_lipschitz(f, m, fm, b, fb, depth - 1)
 }
 
 /// Checks that `n` is the gradient of `d` by central differences (used by tests).
@@ -300,5 +392,59 @@ mod tests {
         let cyl = Shape::Cylinder { center: [0.0, 0.0, 0.0], radius: 1.0, height: 2.0 };
         assert!((cyl.signed_distance([0.0, 0.0, 5.0], 3).0 - 3.0).abs() < 1e-12);
         assert!((cyl.signed_distance([4.0, 0.0, 1.0], 2).0 - 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn segment_test_agrees_with_dense_sampling() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        let mut concave = shapes();
+        concave.push(Shape::Polygon {
+            vertices: vec![[1.0, 1.0], [9.0, 1.0], [9.0, 9.0], [5.0, 3.0], [1.0, 9.0]],
+            height: Some(5.0),
+        });
+        assert!(!concave.last().unwrap().is_convex() && concave[5].is_convex());
+        let (mut clear, mut blocked, mut grazing) = (0, 0, 0);
+        for s in &concave {
+            for dim in [2, 3] {
+                for _ in 0..1500 {
+                    let mut a: P3 =
+                        [rng.random_range(-2.0..12.0), rng.random_range(-2.0..12.0), rng.random_range(-2.0..10.0)];
+                    let mut b: P3 =
+                        [rng.random_range(-2.0..12.0), rng.random_range(-2.0..12.0), rng.random_range(-2.0..10.0)];
+                    if dim == 2 {
+                        a[2] = 0.0;
+                        b[2] = 0.0;
+                    }
+                    let infl = rng.random_range(0.0..1.5);
+                    // Dense samples: the minimum signed distance along the segment.
+                    let n = 2_000;
+                    let min = (0..=n)
+                        .map(|i| {
+                            let t = i as f64 / n as f64;
+                            s.signed_distance(
+                                [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])],
+                                dim,
+                            )
+                            .0
+                        })
+                        .fold(f64::INFINITY, f64::min)
+                        - infl;
+                    let got = s.segment_clear(a, b, infl, dim);
+                    // Samples are 1e-2 m apart at most: the true minimum is within that of theirs.
+                    let tol = crate::geom::dist(a, b) / n as f64;
+                    if min > tol {
+                        assert!(got, "{s:?} dim {dim}: {a:?}-{b:?} infl {infl}: min {min} but blocked");
+                        clear += 1;
+                    } else if min < 0.0 {
+                        assert!(!got, "{s:?} dim {dim}: {a:?}-{b:?} infl {infl}: min {min} but clear");
+                        blocked += 1;
+                    } else {
+                        grazing += 1;
+                    }
+                }
+            }
+        }
+        assert!(clear > 2500 && blocked > 2500, "{clear} clear, {blocked} blocked, {grazing} grazing");
     }
 }

@@ -199,6 +199,13 @@ fn theta_star_is_any_angle_shorter_than_astar_and_never_touches_an_obstacle() {
             if t.status != Status::Exact {
                 continue;
             }
+            // Both minimise the route cost C (fuel with its climb terms here).
+            assert!(
+                t.cost.total <= a.cost.total + 1e-9,
+                "{name} seed {seed}: theta C {} > astar C {}",
+                t.cost.total,
+                a.cost.total
+            );
             assert!(t.length <= a.length + 1e-9, "{name} seed {seed}: theta {} > astar {}", t.length, a.length);
             assert!(t.path.points.len() < a.path.points.len());
             let c = t.stats.min_clearance_m.unwrap();
@@ -206,6 +213,41 @@ fn theta_star_is_any_angle_shorter_than_astar_and_never_touches_an_obstacle() {
             assert!(skyroute_core::smooth::path_free(&s.world, &t.path.points, s.uav.inflation()));
         }
     }
+}
+
+#[test]
+fn theta_star_with_exact_links_flies_a_gap_the_certified_grid_closes() {
+    // A wall across the world with one gap 2.6 m wide (y from 8.8 to 11.4): the row of
+    // nodes at y = 10 keeps 1.2 m and 1.4 m, above the 1 m inflation but below the
+    // certified 1 + sqrt(2)/2 m of a 1 m grid.
+    let s = Scenario::from_toml_str(
+        r#"
+        [world]
+        bounds = [[0, 40], [0, 20]]
+        [[world.obstacles]]
+        kind = "box"
+        min = [19, -1]
+        max = [21, 8.8]
+        [[world.obstacles]]
+        kind = "box"
+        min = [19, 11.4]
+        max = [21, 21]
+        [mission]
+        start = [2, 10]
+        goal = [38, 10]
+        "#,
+        None,
+    )
+    .unwrap();
+    let mut cfg = PlannerConfig::named("theta_star");
+    let exact = planners::plan(&s, &cfg).unwrap();
+    assert_eq!(exact.status, Status::Exact);
+    assert!((exact.length - 36.0).abs() < 1e-9, "{}", exact.length);
+    assert!(skyroute_core::smooth::path_free(&s.world, &exact.path.points, s.uav.inflation()));
+    assert!((exact.stats.min_clearance_m.unwrap() - 0.2).abs() < 1e-9);
+    cfg.params.insert("exact_links".into(), skyroute_core::params::ParamValue::Bool(false));
+    assert_eq!(planners::plan(&s, &cfg).unwrap().status, Status::Infeasible);
+    assert_eq!(planners::plan(&s, &PlannerConfig::named("astar")).unwrap().status, Status::Infeasible);
 }
 
 #[test]

@@ -185,9 +185,34 @@ def run_ompl(w: dict[str, Any], planner: str, budget_s: float = 1.0) -> dict[str
     }
 
 
+def _seeds(text: str) -> list[int]:
+    """``"3"``, ``"1-10"`` or ``"1,4,7"``."""
+    out: list[int] = []
+    for part in text.split(","):
+        a, _, b = part.partition("-")
+        out += list(range(int(a), int(b) + 1)) if b else [int(a)]
+    return out
+
+
+def run_seed(w: dict[str, Any], resolutions: Sequence[float], budget: float) -> list[dict[str, Any]]:
+    """skyroute at each resolution, then OMPL (when installed), on one world; each row
+    gets ``ratio`` (length / best exact OMPL length) and ``speedup`` (budget / time)."""
+    rows = [run_skyroute(w, resolution=r) for r in resolutions]
+    ours = len(rows)
+    try:
+        rows += [run_ompl(w, name, budget) for name in ("InformedRRTstar", "BITstar")]
+    except ImportError:
+        print("OMPL is not installed (pip install ompl): skyroute only")
+    best = min((r["length"] for r in rows[ours:] if r["status"] == "exact"), default=math.nan)
+    for r in rows:
+        r["ratio"] = r["length"] / best if best == best else math.nan
+        r["speedup"] = budget / r["time_s"] if r["time_s"] > 0 else math.nan
+    return rows
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m skyroute.bench.ompl_bench", description=__doc__)
-    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--seed", default="1", help="world seed: 3, 1-10 or 1,4,7 (default 1)")
     p.add_argument("--size", type=int, default=128)
     p.add_argument("--fill", type=float, default=0.2)
     p.add_argument("--budget", type=float, default=1.0, help="OMPL time budget (s)")
@@ -195,27 +220,36 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--resolution",
         type=float,
         action="append",
-        help="skyroute grid resolution in metres (repeatable; default 1 and 2)",
+        help="skyroute grid resolution in metres (repeatable; default 1, 2 and 4)",
     )
+    p.add_argument("--json", help="write every row to this JSON file")
     a = p.parse_args(argv)
-    w = random_world(a.size, a.fill, a.seed)
-    print(f"world {a.size}^3, {len(w['obstacles'])} obstacles, fill {w['fill']:.1%}, seed {a.seed}")
-    rows = [run_skyroute(w, resolution=r) for r in (a.resolution or [1.0, 2.0])]
-    ours = len(rows)
-    try:
-        rows += [run_ompl(w, name, a.budget) for name in ("InformedRRTstar", "BITstar")]
-    except ImportError:
-        print("OMPL is not installed (pip install ompl): skyroute only")
-    best = min((r["length"] for r in rows[ours:] if r["status"] == "exact"), default=math.nan)
-    print("| planner | status | length (m) | time (s) | length / best OMPL | OMPL budget / time |")
-    print("|---|---|---|---|---|---|")
-    for r in rows:
-        ratio = r["length"] / best if best == best else math.nan
-        speed = a.budget / r["time_s"] if r["time_s"] > 0 else math.nan
-        print(
-            f"| {r['planner']} | {r['status']} | {r['length']:.2f} | {r['time_s']:.4f} "
-            f"| {ratio:.4f} | {speed:.0f}x |"
-        )
+    resolutions = a.resolution or [1.0, 2.0, 4.0]
+    every: list[dict[str, Any]] = []
+    for seed in _seeds(a.seed):
+        w = random_world(a.size, a.fill, seed)
+        print(f"world {a.size}^3, {len(w['obstacles'])} obstacles, fill {w['fill']:.1%}, seed {seed}")
+        rows = run_seed(w, resolutions, a.budget)
+        print("| planner | status | length (m) | time (s) | length / best OMPL | OMPL budget / time |")
+        print("|---|---|---|---|---|---|")
+        for r in rows:
+            print(
+                f"| {r['planner']} | {r['status']} | {r['length']:.2f} | {r['time_s']:.4f} "
+                f"| {r['ratio']:.4f} | {r['speedup']:.0f}x |"
+            )
+            every.append({"seed": seed, **r})
+    if len(_seeds(a.seed)) > 1:
+        print("\nover all seeds: worst length / best OMPL, worst and median speed-up")
+        for name in dict.fromkeys(r["planner"] for r in every):
+            mine = [r for r in every if r["planner"] == name]
+            sp = sorted(r["speedup"] for r in mine)
+            print(
+                f"  {name}: {max(r['ratio'] for r in mine):.4f}, "
+                f"{sp[0]:.0f}x, {sp[len(sp) // 2]:.0f}x ({sum(r['status'] == 'exact' for r in mine)}/{len(mine)} exact)"
+            )
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(every, f, indent=1)
     return 0
 
 

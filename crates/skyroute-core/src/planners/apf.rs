@@ -356,27 +356,66 @@ impl<'a> ObstacleSet<'a> {
     /// that (conservative).
     pub fn segment_clear(&self, a: P3, b: P3) -> bool {
         let l = dist(a, b);
-        let cap = self.lipschitz() * l + 1.0;
-        let ca = self.clearance(a, cap);
-        let cb = self.clearance(b, cap);
-        self.segment_clear_rec(a, ca, b, cb, 16)
-    }
-
-    fn segment_clear_rec(&self, a: P3, ca: f64, b: P3, cb: f64, depth: u32) -> bool {
-        if ca < 0.0 || cb < 0.0 {
+        // The shapes one by one, exactly (`Shape::segment_clear`), after a bounding-ball
+        // test; the candidates are the shapes whose box meets the segment's box.
+        let reach = 0.5 * l + self.inflation;
+        let mid = scale(add(a, b), 0.5);
+        let mut clear = true;
+        self.candidates(mid, reach, |i| {
+            if !clear {
+                return;
+            }
+            let (lo, hi) = self.boxes[i];
+            let mut c = [0.0; 3];
+            let mut r2 = 0.0;
+            for k in 0..self.dim {
+                c[k] = 0.5 * (lo[k] + hi[k]);
+                r2 += (0.5 * (hi[k] - lo[k])).powi(2);
+            }
+            let r = r2.sqrt() + self.inflation;
+            if r.is_finite() && point_segment_distance(c, a, b, self.dim) >= r {
+                return;
+            }
+            clear = self.shapes[i].segment_clear(a, b, self.inflation, self.dim);
+        });
+        if !clear {
             return false;
         }
-        let l = dist(a, b);
-        if ca + cb >= self.lipschitz() * l {
+        if self.field.is_none() && self.voxels.is_none() {
             return true;
         }
-        if depth == 0 {
-            return false;
-        }
-        let m = scale(add(a, b), 0.5);
-        let cm = self.clearance(m, self.lipschitz() * l + 1.0);
-        self.segment_clear_rec(a, ca, m, cm, depth - 1) && self.segment_clear_rec(m, cm, b, cb, depth - 1)
+        // The map or the voxels: Lipschitz bisection on their clearance.
+        let cap = self.lipschitz() * l + 1.0;
+        let f = |p: P3| self.other_clearance(p, cap) / self.lipschitz();
+        crate::shapes::segment_clear_lipschitz(&f, a, f(a), b, f(b), 16)
     }
+
+    /// The clearance of the map field and the voxels alone (as [`ObstacleSet::clearance`]).
+    fn other_clearance(&self, p: P3, cap: f64) -> f64 {
+        let mut best = cap;
+        if let Some(field) = self.field {
+            best = best.min(field.sample(p).0 - self.inflation);
+        }
+        if let Some(v) = &self.voxels {
+            if let Some((d, _)) = v.nearest(p, best + self.inflation) {
+                best = best.min(d - self.inflation);
+            }
+        }
+        best
+    }
+}
+
+/// Distance from `p` to the segment `a`-`b` over the first `dim` axes.
+fn point_segment_distance(p: P3, a: P3, b: P3, dim: usize) -> f64 {
+    let mut ab = sub(b, a);
+    let mut ap = sub(p, a);
+    if dim == 2 {
+        ab[2] = 0.0;
+        ap[2] = 0.0;
+    }
+    let l2 = crate::geom::dot(ab, ab);
+    let t = if l2 > 0.0 { (crate::geom::dot(ap, ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    norm(sub(ap, scale(ab, t)))
 }
 
 /// Blocked voxels of a grid as one obstacle, by exact distances in the cell-box model of

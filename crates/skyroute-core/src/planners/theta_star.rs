@@ -5,17 +5,29 @@
 //! predecessor's parent, and the line of sight is checked once, when it is expanded, so
 //! paths are not restricted to the 8/26 grid headings.
 //!
-//! The grid is the `astar` planner's: the world rasterised with the edge-certified
-//! inflation ([`super::gridplan::grid_inflation`]), nodes outside the altitude band
-//! blocked. Line of sight is a voxel traversal (Amanatides-Woo) of the node cells a
-//! segment crosses: every point of the segment lies in the closed cell of a free node,
-//! whose clearance exceeds the inflation by half a cell diagonal, so the segment keeps
-//! the inflation (the same 1-Lipschitz argument as for grid edges). Edge and segment
-//! costs are the mission's `w_fuel * fuel + w_threat * exposure`; the heuristic is the
-//! straight-line fuel, admissible for any-angle paths.
+//! Nodes and links. On an analytic world (shapes, no voxel map) the nodes are those whose
+//! clearance is at least the plain inflation, and every link is verified before it is
+//! used (`exact_links = true`, the default): the cells the segment crosses are walked
+//! (Amanatides-Woo), and a link through cells whose nodes keep the certified inflation
+//! ([`super::gridplan::certified_inflation`], half a cell diagonal more) is clear by the
+//! 1-Lipschitz argument; a cell near an obstacle is judged by its node's exact margin and
+//! the part of the segment inside it, and only when that cannot decide is the exact
+//! segment test run ([`crate::shapes::Shape::segment_clear`], on that part alone). So the
+//! gaps the certified grid closes (half a cell diagonal on each side) stay open, and a
+//! coarse grid plans nearly as short as a fine one: on a 128 m world of 20 % spheres and
+//! cylinders, a 4 m grid is within 1 % of a 1 m grid at a twentieth of the time
+//! (`python -m skyroute.bench.ompl_bench`). `exact_links = false`, and any world with a
+//! voxel map, use the `astar` grid (the certified inflation, nodes outside the altitude
+//! band blocked) with the grid walk alone. Edge and segment costs are the mission's
+//! `w_fuel * fuel + w_threat * exposure`; the heuristic is the straight-line fuel,
+//! admissible for any-angle paths.
 //!
-//! Parameters: `heuristic_weight` (default 1). Budgets: `planner.max_expansions`,
-//! `planner.deadline_s`.
+//! When the assumed link of an expanded node is blocked, its parent becomes the cheapest
+//! expanded neighbour, or that neighbour's own parent (Theta*'s path 2), whose link is
+//! visible, priced by the link's own cost (climbing costs more than descending).
+//!
+//! Parameters: `heuristic_weight` (default 1), `exact_links` (default true). Budgets:
+//! `planner.max_expansions`, `planner.deadline_s`.
 //!
 //! ```
 //! use skyroute_core::scenario::{PlannerConfig, Scenario};
@@ -34,6 +46,8 @@
 //! ```
 
 use super::apf::ObstacleSet;
+#[cfg(test)]
+use super::gridplan::certified_inflation;
 use super::gridplan::{block_outside_band, connect_node, grid_inflation, planning_grid};
 use crate::astar::{AStar, Graph, SearchLimits, SearchStatus};
 use crate::cost::CostModel;
@@ -56,8 +70,18 @@ pub struct ThetaGraph<'a> {
     pdims: [usize; 3],
     origin: P3,
     res: f64,
-    /// 1 = free, padded layout.
-    free: Vec<u8>,
+    /// Per node, padded layout: [`BLOCKED`], [`OBSTACLE`], [`NEAR`] or [`SAFE`].
+    class: Vec<u8>,
+    /// The lowest class a node of the graph has: [`NEAR`] with an exact segment test,
+    /// else [`SAFE`].
+    node_min: u8,
+    /// The exact segment test of an analytic world (`None`: the grid alone decides).
+    exact: Option<&'a ObstacleSet<'a>>,
+    /// Per node, its exact margin (clearance minus inflation) as `f32` bits, computed on
+    /// first use; 0 = not yet (a margin of +0 is stored as -0).
+    margin: Vec<std::cell::Cell<u32>>,
+    /// Half a cell diagonal: the farthest a point of a node's cell is from the node.
+    half_diag: f64,
     /// Neighbourhood cells: (bit, id offset).
     nb: Vec<(u32, isize)>,
     /// Moves: id offset, the neighbourhood bits that must be free, the fuel-only cost.
@@ -67,20 +91,81 @@ pub struct ThetaGraph<'a> {
     goal: u32,
     goal_p: P3,
     h_scale: f64,
+    /// `1 / pdims[0]` and `1 / (pdims[0] * pdims[1])`: ids decode by multiplication.
+    inv: [f64; 2],
+    /// The last `from` of [`Graph::direct_cost`] and its point: Lazy Theta* links all
+    /// successors of an expansion to the same grandparent.
+    from_cache: std::cell::Cell<(u32, P3)>,
 }
 
+/// A node outside the altitude band, of a voxel map, or in the padding: no segment
+/// crosses its cell.
+pub const BLOCKED: u8 = 0;
+/// A node within the inflation of an analytic obstacle: a segment may still cross a
+/// corner of its cell (the exact test decides).
+pub const OBSTACLE: u8 = 1;
+/// A free node whose clearance is below the certified inflation: its links are tested
+/// exactly.
+pub const NEAR: u8 = 2;
+/// A node clear by the certified inflation: a segment through its cell keeps the
+/// inflation.
+pub const SAFE: u8 = 3;
+
 impl<'a> ThetaGraph<'a> {
-    pub fn new(grid: &Grid, world: &'a World, cost: CostModel, goal: [usize; 3]) -> Self {
+    /// The graph of `safe` (the world rasterised with the certified inflation and the
+    /// band): every node of the grid a search may use is free in `safe`.
+    pub fn new(safe: &Grid, world: &'a World, cost: CostModel, goal: [usize; 3]) -> Self {
+        Self::build(safe, None, world, cost, goal)
+    }
+
+    /// The graph of an analytic world tested exactly: `plain` is the world rasterised
+    /// with the plain inflation and the band, `safe` with the certified inflation and
+    /// the band, `exact` the inflated obstacles. Nodes free in `plain` are nodes of the
+    /// graph; a link between two nodes free in `safe` is certified by the grid, any
+    /// other by `exact`. Successor edges are optimistic (every free neighbour): the
+    /// engine checks each link with [`Graph::visible`] before it is used. The narrow
+    /// gaps the certified inflation closes (half a cell diagonal on each side) stay open.
+    pub fn exact(
+        safe: &Grid,
+        plain: &Grid,
+        exact: &'a ObstacleSet<'a>,
+        in_band: impl Fn([usize; 3]) -> bool,
+        world: &'a World,
+        cost: CostModel,
+        goal: [usize; 3],
+    ) -> Self {
+        Self::build(safe, Some((plain, exact, &in_band)), world, cost, goal)
+    }
+
+    #[allow(clippy::type_complexity)]
+    fn build(
+        safe: &Grid,
+        plain: Option<(&Grid, &'a ObstacleSet<'a>, &dyn Fn([usize; 3]) -> bool)>,
+        world: &'a World,
+        cost: CostModel,
+        goal: [usize; 3],
+    ) -> Self {
+        let grid = safe;
         let dim = grid.dim;
         let s = grid.size;
         let pdims = if dim == 3 { [s[0] + 2, s[1] + 2, s[2] + 2] } else { [s[0] + 2, s[1] + 2, 1] };
         let zpad = usize::from(dim == 3);
-        let mut free = vec![0u8; pdims[0] * pdims[1] * pdims[2]];
+        let mut class = vec![BLOCKED; pdims[0] * pdims[1] * pdims[2]];
         for z in 0..s[2] {
             for y in 0..s[1] {
                 for x in 0..s[0] {
                     let i = (x + 1) + pdims[0] * ((y + 1) + pdims[1] * (z + zpad));
-                    free[i] = u8::from(!grid.blocked[grid.index([x, y, z])]);
+                    let gi = grid.index([x, y, z]);
+                    class[i] = if !grid.blocked[gi] {
+                        SAFE
+                    } else {
+                        match plain {
+                            None => BLOCKED,
+                            Some((p, _, _)) if !p.blocked[gi] => NEAR,
+                            Some((_, _, in_band)) if in_band([x, y, z]) => OBSTACLE,
+                            Some(_) => BLOCKED,
+                        }
+                    };
                 }
             }
         }
@@ -98,12 +183,15 @@ impl<'a> ThetaGraph<'a> {
             }
         }
         let nb = deltas.iter().map(|&d| (bit(d), off(d))).collect();
+        let exact = plain.map(|(_, e, _)| e);
         let moves = deltas
             .iter()
             .map(|&d| {
+                // The grid alone: every cell of the box the move spans must be free (the
+                // no-corner-cutting rule). Tested exactly: the target only.
                 let need = deltas
                     .iter()
-                    .filter(|e| (0..3).all(|k| e[k] == 0 || e[k] == d[k]))
+                    .filter(|e| if exact.is_some() { **e == d } else { (0..3).all(|k| e[k] == 0 || e[k] == d[k]) })
                     .fold(0u32, |m, &e| m | (1 << bit(e)));
                 let b = [d[0] as f64 * grid.resolution, d[1] as f64 * grid.resolution, d[2] as f64 * grid.resolution];
                 (off(d), need, cost.w_fuel * cost.segment_fuel([0.0; 3], b))
@@ -117,13 +205,23 @@ impl<'a> ThetaGraph<'a> {
             pdims,
             origin: grid.origin,
             res: grid.resolution,
-            free,
+            margin: if exact.is_some() {
+                (0..class.len()).map(|_| std::cell::Cell::new(0)).collect()
+            } else {
+                Vec::new()
+            },
+            class,
+            node_min: if exact.is_some() { NEAR } else { SAFE },
+            exact,
+            half_diag: 0.5 * grid.resolution * (dim as f64).sqrt(),
             nb,
             moves,
             plain,
             goal: 0,
             goal_p: grid.point(goal),
             h_scale: cost.w_fuel * cost.fuel_per_m,
+            inv: [1.0 / pdims[0] as f64, 1.0 / (pdims[0] * pdims[1]) as f64],
+            from_cache: std::cell::Cell::new((u32::MAX, [0.0; 3])),
         };
         g.goal = g.id(goal);
         g
@@ -139,10 +237,18 @@ impl<'a> ThetaGraph<'a> {
     /// Grid coordinates of a node id.
     #[inline]
     pub fn coord(&self, id: u32) -> [usize; 3] {
-        let i = id as usize;
+        // floor((i + 1/2) / d) by a multiplication: exact, as ids are below 2^32 and the
+        // divisors below 2^21 (the rounding errors are below 2^-20, the distance of
+        // (i + 1/2) / d from an integer at least 1 / (2d)).
         let (px, py) = (self.pdims[0], self.pdims[1]);
-        let z = if self.dim == 3 { i / (px * py) - 1 } else { 0 };
-        [i % px - 1, (i / px) % py - 1, z]
+        let i = id as usize;
+        let f = id as f64 + 0.5;
+        let zq = (f * self.inv[1]) as usize;
+        let r = i - zq * px * py;
+        let yq = ((r as f64 + 0.5) * self.inv[0]) as usize;
+        let x = r - yq * px;
+        let z = if self.dim == 3 { zq - 1 } else { 0 };
+        [x - 1, yq - 1, z]
     }
 
     #[inline]
@@ -168,10 +274,51 @@ impl<'a> ThetaGraph<'a> {
         c
     }
 
-    /// True when the straight segment between nodes `a` and `b` crosses only free node
-    /// cells (Amanatides-Woo; at most `|b - a|_1 + 1` cells, all inside the box the two
-    /// nodes span, so the padding is never crossed).
+    /// The exact margin of node `id` (clearance minus inflation), cached.
+    fn node_margin(&self, id: u32, exact: &ObstacleSet) -> f64 {
+        let cell = &self.margin[id as usize];
+        let bits = cell.get();
+        if bits != 0 {
+            return f32::from_bits(bits) as f64;
+        }
+        let m = exact.clearance(self.point(id), 2.0 * self.half_diag);
+        // Rounded down to f32, so the cached value stays a lower bound.
+        let mut f = m as f32;
+        if f as f64 > m {
+            f -= f.abs() * f32::EPSILON + f32::MIN_POSITIVE;
+        }
+        cell.set(if f == 0.0 { (-0.0f32).to_bits() } else { f.to_bits() });
+        f as f64
+    }
+
+    /// True when the straight segment between nodes `a` and `b` keeps the inflation.
+    /// The cells it crosses are walked (Amanatides-Woo; at most `|b - a|_1 + 1` cells,
+    /// all inside the box the two nodes span, so the padding is never crossed): all
+    /// [`SAFE`] proves it clear, a [`BLOCKED`] cell or one wholly inside an inflated
+    /// obstacle proves it blocked; otherwise the exact test decides.
     pub fn line_of_sight(&self, a: u32, b: u32) -> bool {
+        match self.walk(a, b) {
+            Walk::Clear => true,
+            Walk::Blocked => false,
+            Walk::Unsure(t0, t1) => match self.exact {
+                Some(e) => {
+                    // Only the part through the unsure cells: the rest is proven clear.
+                    let (pa, pb) = (self.point(a), self.point(b));
+                    let at = |t: f64| {
+                        [pa[0] + t * (pb[0] - pa[0]), pa[1] + t * (pb[1] - pa[1]), pa[2] + t * (pb[2] - pa[2])]
+                    };
+                    e.segment_clear(at(t0), at(t1))
+                }
+                None => false,
+            },
+        }
+    }
+
+    /// Walks the cells the segment `a`-`b` crosses. A [`NEAR`] or [`OBSTACLE`] cell is
+    /// judged by its node's exact margin `m` and the part of the segment inside it,
+    /// whose points lie between `dmin` and `dmax` from the node (the clearance is
+    /// 1-Lipschitz): clear when `m >= dmax`, blocked when `m + dmin < 0`, else unsure.
+    fn walk(&self, a: u32, b: u32) -> Walk {
         let (ca, cb) = (self.coord(a), self.coord(b));
         let stride = [1isize, self.pdims[0] as isize, (self.pdims[0] * self.pdims[1]) as isize];
         let mut id = a as isize;
@@ -179,8 +326,10 @@ impl<'a> ThetaGraph<'a> {
         let mut t_next = [f64::INFINITY; 3];
         let mut t_delta = [f64::INFINITY; 3];
         let mut n = 0usize;
+        let mut dir = [0.0f64; 3];
         for k in 0..self.dim {
             let d = cb[k] as f64 - ca[k] as f64;
+            dir[k] = d;
             if d != 0.0 {
                 step[k] = if d > 0.0 { stride[k] } else { -stride[k] };
                 t_delta[k] = 1.0 / d.abs();
@@ -188,34 +337,75 @@ impl<'a> ThetaGraph<'a> {
                 n += d.abs() as usize;
             }
         }
+        let dd = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
+        // The current cell's node relative to `a`, in cells.
+        let mut rel = [0.0f64; 3];
+        let mut t_in = 0.0f64;
+        let mut unsure: Option<(f64, f64)> = None;
         for _ in 0..=n {
-            if self.free[id as usize] == 0 {
-                return false;
-            }
-            if id == b as isize {
-                return true;
-            }
             let mut k = 0;
             for j in 1..self.dim {
                 if t_next[j] < t_next[k] {
                     k = j;
                 }
             }
-            if t_next[k] > 1.0 {
-                return true;
+            let last = id == b as isize || t_next[k] > 1.0;
+            match self.class[id as usize] {
+                SAFE => {}
+                BLOCKED => return Walk::Blocked,
+                _ => {
+                    let Some(e) = self.exact else { return Walk::Blocked };
+                    let m = self.node_margin(id as u32, e) / self.res;
+                    let t_out = t_next[k].min(1.0);
+                    let off = |t: f64| {
+                        let v = [t * dir[0] - rel[0], t * dir[1] - rel[1], t * dir[2] - rel[2]];
+                        (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+                    };
+                    let dmax = off(t_in).max(off(t_out));
+                    if m < dmax {
+                        let tc = if dd > 0.0 {
+                            ((rel[0] * dir[0] + rel[1] * dir[1] + rel[2] * dir[2]) / dd).clamp(t_in, t_out)
+                        } else {
+                            t_in
+                        };
+                        if m + off(tc) < 0.0 {
+                            return Walk::Blocked;
+                        }
+                        unsure = Some(match unsure {
+                            None => (t_in, t_out),
+                            Some((t0, _)) => (t0, t_out),
+                        });
+                    }
+                }
+            }
+            if last {
+                break;
             }
             id += step[k];
+            rel[k] += dir[k].signum();
+            t_in = t_next[k];
             t_next[k] += t_delta[k];
         }
-        true
+        match unsure {
+            Some((t0, t1)) => Walk::Unsure(t0, t1),
+            None => Walk::Clear,
+        }
     }
+}
+
+/// What walking a segment's cells proves.
+enum Walk {
+    Clear,
+    Blocked,
+    /// Proven clear outside the parameter interval `[t0, t1]` of the segment.
+    Unsure(f64, f64),
 }
 
 impl Graph for ThetaGraph<'_> {
     const ANY_ANGLE: bool = true;
 
     fn num_nodes(&self) -> usize {
-        self.free.len()
+        self.class.len()
     }
 
     fn heuristic(&self, node: u32) -> f64 {
@@ -229,7 +419,7 @@ impl Graph for ThetaGraph<'_> {
     fn successors<F: FnMut(u32, f64)>(&self, node: u32, mut visit: F) {
         let mut mask = 0u32;
         for &(bit, off) in &self.nb {
-            mask |= (self.free[(node as isize + off) as usize] as u32) << bit;
+            mask |= u32::from(self.class[(node as isize + off) as usize] >= self.node_min) << bit;
         }
         let p = if self.plain { [0.0; 3] } else { self.point(node) };
         for &(off, need, fuel) in &self.moves {
@@ -243,14 +433,32 @@ impl Graph for ThetaGraph<'_> {
     }
 
     fn direct_cost(&self, from: u32, to: u32) -> f64 {
-        self.segment_cost(self.point(from), self.point(to))
+        let (id, p) = self.from_cache.get();
+        let a = if id == from {
+            p
+        } else {
+            let p = self.point(from);
+            self.from_cache.set((from, p));
+            p
+        };
+        self.segment_cost(a, self.point(to))
     }
 
     fn visible(&self, from: u32, to: u32) -> bool {
         let (a, b) = (self.coord(from), self.coord(to));
-        // Grid neighbours were checked by `successors` (corner rule included).
         if (0..3).all(|k| a[k].abs_diff(b[k]) <= 1) {
-            return true;
+            // Grid neighbours: checked by `successors` (corner rule included) on the grid
+            // alone; tested exactly otherwise, unless both ends are certified (a link no
+            // longer than a cell diagonal keeps the inflation then).
+            return match self.exact {
+                None => true,
+                Some(_) if self.class[from as usize] == SAFE && self.class[to as usize] == SAFE => true,
+                Some(e) => {
+                    let l = self.res * ((0..3).map(|k| a[k].abs_diff(b[k]).pow(2)).sum::<usize>() as f64).sqrt();
+                    self.node_margin(from, e) + self.node_margin(to, e) >= l
+                        || e.segment_clear(self.point(from), self.point(to))
+                }
+            };
         }
         self.line_of_sight(from, to)
     }
@@ -263,6 +471,7 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
     if heuristic_weight < 1.0 {
         return Err(Error::param("heuristic_weight", heuristic_weight, "must be >= 1"));
     }
+    let exact_links = r.boolean("exact_links", true)?;
     r.finish()?;
     // The deadline covers the whole plan, rasterising included.
     let deadline = super::Deadline::from_secs(cfg.deadline_s);
@@ -271,17 +480,33 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
     let mut grid = planning_grid(&scn.world, gi)?;
     block_outside_band(&mut grid, scn);
     let obstacles = ObstacleSet::from_world(&scn.world, inflation)?;
+    // Analytic shapes only (a voxel map's distance field is interpolated, not exact):
+    // the nodes free at the plain inflation, links tested exactly.
+    let plain = if exact_links && scn.world.map.is_none() && !scn.world.obstacles.is_empty() && gi > inflation {
+        let mut p = Grid::rasterise(&scn.world, inflation)?;
+        block_outside_band(&mut p, scn);
+        Some(p)
+    } else {
+        None
+    };
+    let nodes = plain.as_ref().unwrap_or(&grid);
     let mut plan = Plan::new("theta_star", scn.world.dim, Status::Infeasible);
-    let (Some(s), Some(g)) = (connect_node(&grid, &obstacles, scn.start), connect_node(&grid, &obstacles, scn.goal))
+    let (Some(s), Some(g)) = (connect_node(nodes, &obstacles, scn.start), connect_node(nodes, &obstacles, scn.goal))
     else {
         let mut e = Event::new(0, "no_path");
-        e.detail = Some(format!("no free grid node (inflated by {gi:.3} m) connects to the start or the goal"));
+        let infl = if plain.is_some() { inflation } else { gi };
+        e.detail = Some(format!("no free grid node (inflated by {infl:.3} m) connects to the start or the goal"));
         plan.events.push(e);
         return Ok(plan);
     };
-    let graph = ThetaGraph::new(&grid, &scn.world, scn.cost, g);
+    let graph = match &plain {
+        Some(p) => ThetaGraph::exact(&grid, p, &obstacles, |c| scn.altitude_ok(grid.point(c)), &scn.world, scn.cost, g),
+        None => ThetaGraph::new(&grid, &scn.world, scn.cost, g),
+    };
     let limits = SearchLimits { heuristic_weight, max_expansions: cfg.max_expansions, deadline };
+    let t = std::time::Instant::now();
     let found = AStar::with_nodes(graph.num_nodes()).run(&graph, graph.id(s), &limits)?;
+    plan.stats.search_time_s = t.elapsed().as_secs_f64();
     plan.stats.expansions = found.expansions;
     plan.status = match found.status {
         SearchStatus::Found => Status::Exact,
@@ -308,4 +533,47 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
     plan.length = polyline_length(&points);
     plan.path.points = points;
     Ok(plan)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The grid walk with its exact fallback decides line of sight as the exact segment
+    /// test does, between any two nodes of the graph.
+    #[test]
+    fn line_of_sight_is_the_exact_segment_test() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-3d.toml");
+        let mut scn = Scenario::load(&path).unwrap();
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+        let (mut clear, mut blocked) = (0, 0);
+        for seed in [1, 4] {
+            scn.reseed(seed).unwrap();
+            let infl = scn.uav.inflation();
+            let safe = Grid::rasterise(&scn.world, certified_inflation(infl, scn.world.resolution, 3)).unwrap();
+            let plain = Grid::rasterise(&scn.world, infl).unwrap();
+            let obs = ObstacleSet::from_world(&scn.world, infl).unwrap();
+            let g = ThetaGraph::exact(&safe, &plain, &obs, |_| true, &scn.world, scn.cost, [0, 0, 0]);
+            let s = safe.size;
+            let node = |rng: &mut rand_pcg::Pcg64| loop {
+                let c = [rng.random_range(0..s[0]), rng.random_range(0..s[1]), rng.random_range(0..12)];
+                if !plain.blocked[plain.index(c)] {
+                    return c;
+                }
+            };
+            for _ in 0..20_000 {
+                let (a, b) = (node(&mut rng), node(&mut rng));
+                let want = obs.segment_clear(safe.point(a), safe.point(b));
+                let got = g.line_of_sight(g.id(a), g.id(b));
+                assert_eq!(got, want, "seed {seed}: {a:?} -> {b:?}");
+                if want {
+                    clear += 1;
+                } else {
+                    blocked += 1;
+                }
+            }
+        }
+        assert!(clear > 2000 && blocked > 2000, "{clear} clear, {blocked} blocked");
+    }
 }
