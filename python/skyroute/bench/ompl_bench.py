@@ -194,7 +194,9 @@ def _seeds(text: str) -> list[int]:
     return out
 
 
-def run_seed(w: dict[str, Any], resolutions: Sequence[float], budget: float) -> list[dict[str, Any]]:
+def run_seed(
+    w: dict[str, Any], resolutions: Sequence[float], budget: float
+) -> list[dict[str, Any]]:
     """skyroute at each resolution, then OMPL (when installed), on one world; each row
     gets ``ratio`` (length / best exact OMPL length) and ``speedup`` (budget / time)."""
     rows = [run_skyroute(w, resolution=r) for r in resolutions]
@@ -228,9 +230,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     every: list[dict[str, Any]] = []
     for seed in _seeds(a.seed):
         w = random_world(a.size, a.fill, seed)
-        print(f"world {a.size}^3, {len(w['obstacles'])} obstacles, fill {w['fill']:.1%}, seed {seed}")
+        print(
+            f"world {a.size}^3, {len(w['obstacles'])} obstacles, fill {w['fill']:.1%}, seed {seed}"
+        )
         rows = run_seed(w, resolutions, a.budget)
-        print("| planner | status | length (m) | time (s) | length / best OMPL | OMPL budget / time |")
+        print(
+            "| planner | status | length (m) | time (s) | length / best OMPL | OMPL budget / time |"
+        )
         print("|---|---|---|---|---|---|")
         for r in rows:
             print(
@@ -243,9 +249,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         for name in dict.fromkeys(r["planner"] for r in every):
             mine = [r for r in every if r["planner"] == name]
             sp = sorted(r["speedup"] for r in mine)
+            exact = sum(r["status"] == "exact" for r in mine)
             print(
                 f"  {name}: {max(r['ratio'] for r in mine):.4f}, "
-                f"{sp[0]:.0f}x, {sp[len(sp) // 2]:.0f}x ({sum(r['status'] == 'exact' for r in mine)}/{len(mine)} exact)"
+                f"{sp[0]:.0f}x, {sp[len(sp) // 2]:.0f}x ({exact}/{len(mine)} exact)"
             )
     if a.json:
         with open(a.json, "w") as f:
