@@ -224,39 +224,27 @@ fn entry_parts(e: u128) -> (f64, u32) {
 
 const NO_PARENT: u32 = u32::MAX;
 
-/// The cheapest visible link to `node` from an expanded neighbour `nb` or from `nb`'s
-/// own parent (the straight link Theta* calls path 2: without it, a run of failed links
-/// along an obstacle falls back to neighbour after neighbour, a staircase):
-/// `(g, parent)`. `closed` gives an expanded node's `g` and parent (`None` when it is not
-/// expanded). The cheapest is tried first; the rest in cost order.
-fn best_visible_link<G: Graph>(
-    graph: &G,
-    node: u32,
-    closed: impl Fn(u32) -> Option<(f64, u32)>,
-    g_of: impl Fn(u32) -> f64,
-) -> Option<(f64, u32)> {
-    let mut cand = [(f64::INFINITY, 0u32); 64];
+/// The cheapest visible link to `node` from an expanded neighbour: `(g, neighbour)`.
+/// `closed_g` gives an expanded node's `g` (`None` when it is not expanded); a link is
+/// priced by its own cost, `nb -> node` (the edge `node -> nb` may differ: climbing costs
+/// more than descending). The cheapest is tried first, so graphs whose neighbour links
+/// are always visible pay one pass; the rest are tried in cost order.
+fn best_visible_link<G: Graph>(graph: &G, node: u32, closed_g: impl Fn(u32) -> Option<f64>) -> Option<(f64, u32)> {
+    let mut cand = [(f64::INFINITY, 0u32); 32];
     let mut n = 0;
     let mut best = (f64::INFINITY, NO_PARENT);
-    let mut add = |k: (f64, u32)| {
-        if k.0 < best.0 {
-            best = k;
-        }
-        if n < cand.len() {
-            cand[n] = k;
-            n += 1;
-        }
-    };
     graph.successors(node, |nb, _| {
         if nb == node {
             return;
         }
-        if let Some((g, p)) = closed(nb) {
-            // The link runs nb -> node: its own cost (the edge node -> nb may differ,
-            // climbing costs more than descending).
-            add((g + graph.direct_cost(nb, node), nb));
-            if p != NO_PARENT && p != node {
-                add((g_of(p) + graph.direct_cost(p, node), p));
+        if let Some(g) = closed_g(nb) {
+            let k = (g + graph.direct_cost(nb, node), nb);
+            if k.0 < best.0 {
+                best = k;
+            }
+            if n < cand.len() {
+                cand[n] = k;
+                n += 1;
             }
         }
     });
@@ -268,20 +256,7 @@ fn best_visible_link<G: Graph>(
     }
     let cand = &mut cand[..n];
     cand.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut tried = best.1;
-    for &(g, p) in cand.iter() {
-        if !g.is_finite() {
-            break;
-        }
-        if p == tried {
-            continue;
-        }
-        tried = p;
-        if graph.visible(p, node) {
-            return Some((g, p));
-        }
-    }
-    None
+    cand.iter().copied().filter(|&(g, nb)| g.is_finite() && nb != best.1).find(|&(_, nb)| graph.visible(nb, node))
 }
 
 /// The engine's reusable buffers. One `AStar` serves any number of queries on graphs of
@@ -393,6 +368,25 @@ impl AStar {
                 // the smallest `f` is the smallest `g`, the one in its slot).
                 continue;
             }
+            if G::ANY_ANGLE {
+                // Verified before the goal test too: the goal's link is assumed like any.
+                let p = parent[node as usize];
+                if p != NO_PARENT && !graph.visible(p, node) {
+                    // The assumed link is blocked: take the best expanded neighbour whose
+                    // link is visible.
+                    match best_visible_link(graph, node, |nb| (stamp[nb as usize] == closed).then(|| gs[nb as usize])) {
+                        Some((g, nb)) => {
+                            gs[node as usize] = g;
+                            parent[node as usize] = nb;
+                        }
+                        None => {
+                            // Unseen again: a later expansion may reach it by another link.
+                            stamp[node as usize] = 0;
+                            continue;
+                        }
+                    }
+                }
+            }
             if graph.is_goal(node) {
                 status = SearchStatus::Found;
                 last = node;
@@ -408,26 +402,6 @@ impl AStar {
             }
             expansions += 1;
             stamp[node as usize] = closed;
-            if G::ANY_ANGLE {
-                let p = parent[node as usize];
-                if p != NO_PARENT && !graph.visible(p, node) {
-                    // The assumed link is blocked: take the best expanded neighbour whose
-                    // link is visible.
-                    let closed_link =
-                        |nb: u32| (stamp[nb as usize] == closed).then(|| (gs[nb as usize], parent[nb as usize]));
-                    match best_visible_link(graph, node, closed_link, |p| gs[p as usize]) {
-                        Some((g, nb)) => {
-                            gs[node as usize] = g;
-                            parent[node as usize] = nb;
-                        }
-                        None => {
-                            // Unseen again: a later expansion may reach it by another link.
-                            stamp[node as usize] = 0;
-                            continue;
-                        }
-                    }
-                }
-            }
             let g = gs[node as usize];
             let hn = (f - g) / w;
             if hn < best.0 {

@@ -79,6 +79,9 @@ pub struct ObstacleSet<'a> {
     shapes: Vec<&'a Shape>,
     /// Per shape, its bounding box over the first `dim` axes.
     boxes: Vec<(P3, P3)>,
+    /// Per shape, a ball holding it over the first `dim` axes (centre, radius; infinite
+    /// for shapes unbounded in z): the cheap first test of a segment.
+    balls: Vec<(P3, f64)>,
     field: Option<&'a DistanceField>,
     voxels: Option<VoxelSet<'a>>,
     buckets: Option<Buckets>,
@@ -167,7 +170,16 @@ impl Buckets {
 impl<'a> ObstacleSet<'a> {
     /// No obstacle known.
     pub fn empty(dim: usize, inflation: f64) -> Self {
-        ObstacleSet { dim, inflation, shapes: Vec::new(), boxes: Vec::new(), field: None, voxels: None, buckets: None }
+        ObstacleSet {
+            dim,
+            inflation,
+            shapes: Vec::new(),
+            boxes: Vec::new(),
+            balls: Vec::new(),
+            field: None,
+            voxels: None,
+            buckets: None,
+        }
     }
 
     /// Every obstacle of `world` (the known-environment case): its shapes and, for a grid
@@ -226,6 +238,21 @@ impl<'a> ObstacleSet<'a> {
         let (lo, hi) = shape.aabb();
         self.shapes.push(shape);
         self.boxes.push((lo, hi));
+        self.balls.push(match *shape {
+            Shape::Sphere { center, radius } | Shape::Circle { center, radius } if self.dim == 2 => {
+                ([center[0], center[1], 0.0], radius)
+            }
+            Shape::Sphere { center, radius } => (center, radius),
+            _ => {
+                let mut c = [0.0; 3];
+                let mut r2 = 0.0;
+                for k in 0..self.dim {
+                    c[k] = 0.5 * (lo[k] + hi[k]);
+                    r2 += (0.5 * (hi[k] - lo[k])).powi(2);
+                }
+                (c, r2.sqrt())
+            }
+        });
         if let Some(b) = &mut self.buckets {
             b.insert(self.shapes.len() - 1, lo, hi);
         }
@@ -365,15 +392,9 @@ impl<'a> ObstacleSet<'a> {
             if !clear {
                 return;
             }
-            let (lo, hi) = self.boxes[i];
-            let mut c = [0.0; 3];
-            let mut r2 = 0.0;
-            for k in 0..self.dim {
-                c[k] = 0.5 * (lo[k] + hi[k]);
-                r2 += (0.5 * (hi[k] - lo[k])).powi(2);
-            }
-            let r = r2.sqrt() + self.inflation;
-            if r.is_finite() && point_segment_distance(c, a, b, self.dim) >= r {
+            let (c, r) = self.balls[i];
+            let r = r + self.inflation;
+            if r.is_finite() && point_segment_distance2(c, a, b, self.dim) >= r * r {
                 return;
             }
             clear = self.shapes[i].segment_clear(a, b, self.inflation, self.dim);
@@ -405,8 +426,9 @@ impl<'a> ObstacleSet<'a> {
     }
 }
 
-/// Distance from `p` to the segment `a`-`b` over the first `dim` axes.
-fn point_segment_distance(p: P3, a: P3, b: P3, dim: usize) -> f64 {
+/// Squared distance from `p` to the segment `a`-`b` over the first `dim` axes.
+#[inline]
+fn point_segment_distance2(p: P3, a: P3, b: P3, dim: usize) -> f64 {
     let mut ab = sub(b, a);
     let mut ap = sub(p, a);
     if dim == 2 {
@@ -415,7 +437,8 @@ fn point_segment_distance(p: P3, a: P3, b: P3, dim: usize) -> f64 {
     }
     let l2 = crate::geom::dot(ab, ab);
     let t = if l2 > 0.0 { (crate::geom::dot(ap, ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
-    norm(sub(ap, scale(ab, t)))
+    let v = sub(ap, scale(ab, t));
+    crate::geom::dot(v, v)
 }
 
 /// Blocked voxels of a grid as one obstacle, by exact distances in the cell-box model of

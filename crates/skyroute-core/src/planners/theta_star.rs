@@ -23,8 +23,8 @@
 //! admissible for any-angle paths.
 //!
 //! When the assumed link of an expanded node is blocked, its parent becomes the cheapest
-//! expanded neighbour, or that neighbour's own parent (Theta*'s path 2), whose link is
-//! visible, priced by the link's own cost (climbing costs more than descending).
+//! expanded neighbour whose link is visible, priced by the link's own cost (climbing
+//! costs more than descending).
 //!
 //! Parameters: `heuristic_weight` (default 1), `exact_links` (default true). Budgets:
 //! `planner.max_expansions`, `planner.deadline_s`.
@@ -296,7 +296,11 @@ impl<'a> ThetaGraph<'a> {
     /// all inside the box the two nodes span, so the padding is never crossed): all
     /// [`SAFE`] proves it clear, a [`BLOCKED`] cell or one wholly inside an inflated
     /// obstacle proves it blocked; otherwise the exact test decides.
+    ///
+    /// The walk starts at `b`: Lazy Theta* asks whether a node's assumed parent `a` sees
+    /// it, where `a` sees a neighbour of `b`, so a blocking obstacle is nearer `b`.
     pub fn line_of_sight(&self, a: u32, b: u32) -> bool {
+        let (a, b) = (b, a);
         match self.walk(a, b) {
             Walk::Clear => true,
             Walk::Blocked => false,
@@ -357,18 +361,18 @@ impl<'a> ThetaGraph<'a> {
                     let Some(e) = self.exact else { return Walk::Blocked };
                     let m = self.node_margin(id as u32, e) / self.res;
                     let t_out = t_next[k].min(1.0);
-                    let off = |t: f64| {
+                    // Squared distances from the node to points of the segment.
+                    let off2 = |t: f64| {
                         let v = [t * dir[0] - rel[0], t * dir[1] - rel[1], t * dir[2] - rel[2]];
-                        (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+                        v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
                     };
-                    let dmax = off(t_in).max(off(t_out));
-                    if m < dmax {
+                    if m < 0.0 || m * m < off2(t_in).max(off2(t_out)) {
                         let tc = if dd > 0.0 {
                             ((rel[0] * dir[0] + rel[1] * dir[1] + rel[2] * dir[2]) / dd).clamp(t_in, t_out)
                         } else {
                             t_in
                         };
-                        if m + off(tc) < 0.0 {
+                        if m < 0.0 && off2(tc) < m * m {
                             return Walk::Blocked;
                         }
                         unsure = Some(match unsure {
@@ -432,6 +436,7 @@ impl Graph for ThetaGraph<'_> {
         }
     }
 
+    #[inline]
     fn direct_cost(&self, from: u32, to: u32) -> f64 {
         let (id, p) = self.from_cache.get();
         let a = if id == from {
@@ -441,7 +446,12 @@ impl Graph for ThetaGraph<'_> {
             self.from_cache.set((from, p));
             p
         };
-        self.segment_cost(a, self.point(to))
+        let b = self.point(to);
+        if self.plain {
+            self.cost.w_fuel * self.cost.segment_fuel(a, b)
+        } else {
+            self.segment_cost(a, b)
+        }
     }
 
     fn visible(&self, from: u32, to: u32) -> bool {
