@@ -60,6 +60,14 @@ pub trait Graph {
         f64::INFINITY
     }
 
+    /// [`Graph::direct_cost`] when it is below `limit`, else `None` (a graph may skip
+    /// the exact cost, e.g. a square root, when a cheap bound settles it).
+    #[inline]
+    fn direct_cost_below(&self, from: u32, to: u32, limit: f64) -> Option<f64> {
+        let c = self.direct_cost(from, to);
+        (c < limit).then_some(c)
+    }
+
     /// True when the straight link `from -> to` is valid (line of sight; called only
     /// when `ANY_ANGLE`).
     fn visible(&self, _from: u32, _to: u32) -> bool {
@@ -417,7 +425,15 @@ impl AStar {
                 }
                 // Lazy Theta*: assume the grandparent sees the successor; checked on expansion.
                 let (from, ng) = if G::ANY_ANGLE && grand != NO_PARENT {
-                    (grand, gs[grand as usize] + graph.direct_cost(grand, succ))
+                    let gg = gs[grand as usize];
+                    if st == open {
+                        match graph.direct_cost_below(grand, succ, gs[i] - gg) {
+                            Some(c) => (grand, gg + c),
+                            None => return,
+                        }
+                    } else {
+                        (grand, gg + graph.direct_cost(grand, succ))
+                    }
                 } else {
                     (node, g + c)
                 };

@@ -249,12 +249,13 @@ impl Shape {
     /// True when every point of the segment `a`-`b` keeps at least `inflation` from the
     /// shape (signed distance `>= inflation`).
     ///
-    /// Along a segment the signed distance `f(t)` of a convex shape is convex and
-    /// `|b - a|`-Lipschitz: bisection on the sign of its slope (the normal along the
-    /// segment) brackets the minimum, and the bracket's end values bound it from below,
-    /// so the answer is exact up to rounding in at most 64 steps (a touch within
-    /// `|b - a| * 2^-64` counts as blocked). Other shapes: Lipschitz bisection, at most
-    /// 2^16 pieces, blocked when undecided.
+    /// Along a segment the signed distance `f(t)` of a convex shape is convex, with its
+    /// slope given by the normal: the sign of the slope brackets the minimum, and `f`
+    /// lies above the tangents at the bracket's ends, so their crossing bounds the
+    /// minimum from below. Probing at the crossing (kept a tenth of the bracket off its
+    /// ends) converges like Newton's method on smooth shapes and at least geometrically;
+    /// after 64 probes an undecided segment counts as blocked (a touch within rounding).
+    /// Other shapes: Lipschitz bisection, at most 2^16 pieces, blocked when undecided.
     ///
     /// ```
     /// use skyroute_core::shapes::Shape;
@@ -265,33 +266,48 @@ impl Shape {
     /// ```
     pub fn segment_clear(&self, a: P3, b: P3, inflation: f64, dim: usize) -> bool {
         let d = sub(b, a);
-        let len = norm(d);
         let at = |t: f64| [a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2]];
-        let fa = self.signed_distance(a, dim).0 - inflation;
-        let fb = self.signed_distance(b, dim).0 - inflation;
+        // The value and the slope (d/dt) of f(t) = signed distance - inflation.
+        let eval = |t: f64| {
+            let (v, n) = self.signed_distance(at(t), dim);
+            (v - inflation, n[0] * d[0] + n[1] * d[1] + n[2] * d[2])
+        };
+        let (fa, sa) = eval(0.0);
+        let (fb, sb) = eval(1.0);
         if !(fa >= 0.0 && fb >= 0.0) {
             return false;
         }
         if !self.is_convex() {
-            return segment_clear_lipschitz(&|p| self.signed_distance(p, dim).0 - inflation, a, fa, b, fb, 16);
+            let f = |p: P3| self.signed_distance(p, dim).0 - inflation;
+            return segment_clear_lipschitz(&f, a, fa, b, fb, 16);
         }
-        let (mut lo, mut hi, mut flo, mut fhi) = (0.0f64, 1.0f64, fa, fb);
+        // Convex f: the minimum over [lo, hi] lies where the slope changes sign, and f is
+        // above both end tangents, so it is at least their crossing value.
+        let (mut lo, mut flo, mut slo) = (0.0f64, fa, sa);
+        let (mut hi, mut fhi, mut shi) = (1.0f64, fb, sb);
         for _ in 0..64 {
-            // The minimum over [lo, hi] is at least (flo + fhi - len (hi - lo)) / 2.
-            if flo + fhi >= len * (hi - lo) {
+            if slo >= 0.0 || shi <= 0.0 {
+                // Monotone on [lo, hi]: the minimum is an end, and both are clear.
                 return true;
             }
-            let m = 0.5 * (lo + hi);
-            let (dm, n) = self.signed_distance(at(m), dim);
-            let fm = dm - inflation;
+            let tx = (fhi - flo + slo * lo - shi * hi) / (slo - shi);
+            if !(tx > lo && tx < hi) {
+                return false;
+            }
+            if flo + slo * (tx - lo) >= 0.0 {
+                return true;
+            }
+            // Next probe: the tangents' crossing, kept off the ends (bisection at worst).
+            let w = hi - lo;
+            let m = tx.clamp(lo + 0.1 * w, hi - 0.1 * w);
+            let (fm, sm) = eval(m);
             if fm < 0.0 {
                 return false;
             }
-            let slope = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
-            if slope > 0.0 {
-                (hi, fhi) = (m, fm);
-            } else if slope < 0.0 {
-                (lo, flo) = (m, fm);
+            if sm > 0.0 {
+                (hi, fhi, shi) = (m, fm, sm);
+            } else if sm < 0.0 {
+                (lo, flo, slo) = (m, fm, sm);
             } else {
                 // The minimum itself.
                 return true;

@@ -261,6 +261,19 @@ impl<'a> ThetaGraph<'a> {
         ]
     }
 
+    /// The point of `from`, through a one-entry cache: Lazy Theta* links all the
+    /// successors of an expansion to the same grandparent.
+    #[inline]
+    fn from_point(&self, from: u32) -> P3 {
+        let (id, p) = self.from_cache.get();
+        if id == from {
+            return p;
+        }
+        let p = self.point(from);
+        self.from_cache.set((from, p));
+        p
+    }
+
     /// The mission cost of the straight segment between two points.
     #[inline]
     fn segment_cost(&self, a: P3, b: P3) -> f64 {
@@ -438,20 +451,35 @@ impl Graph for ThetaGraph<'_> {
 
     #[inline]
     fn direct_cost(&self, from: u32, to: u32) -> f64 {
-        let (id, p) = self.from_cache.get();
-        let a = if id == from {
-            p
-        } else {
-            let p = self.point(from);
-            self.from_cache.set((from, p));
-            p
-        };
+        let a = self.from_point(from);
         let b = self.point(to);
         if self.plain {
             self.cost.w_fuel * self.cost.segment_fuel(a, b)
         } else {
             self.segment_cost(a, b)
         }
+    }
+
+    /// Plain costs: `w_fuel * (fuel_per_m * length + climb terms)`, compared on the
+    /// squared length first (no square root for a link that cannot improve).
+    #[inline]
+    fn direct_cost_below(&self, from: u32, to: u32, limit: f64) -> Option<f64> {
+        if !self.plain {
+            let c = self.direct_cost(from, to);
+            return (c < limit).then_some(c);
+        }
+        let (a, b) = (self.from_point(from), self.point(to));
+        let m = &self.cost;
+        let dz = b[2] - a[2];
+        let fixed = m.w_fuel * (m.fuel_per_m_climb * dz.max(0.0) + m.fuel_per_m_descent * (-dz).max(0.0));
+        let room = limit - fixed;
+        let k = m.w_fuel * m.fuel_per_m;
+        let d2 = (b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + dz * dz;
+        if room <= 0.0 || k * k * d2 >= room * room {
+            return None;
+        }
+        let c = k * d2.sqrt() + fixed;
+        (c < limit).then_some(c)
     }
 
     fn visible(&self, from: u32, to: u32) -> bool {
