@@ -264,7 +264,7 @@ impl<'a> ThetaGraph<'a> {
     /// The point of `from`, through a one-entry cache: Lazy Theta* links all the
     /// successors of an expansion to the same grandparent.
     #[inline]
-    fn from_point(&self, from: u32) -> P3 {
+    fn link_start(&self, from: u32) -> P3 {
         let (id, p) = self.from_cache.get();
         if id == from {
             return p;
@@ -451,7 +451,7 @@ impl Graph for ThetaGraph<'_> {
 
     #[inline]
     fn direct_cost(&self, from: u32, to: u32) -> f64 {
-        let a = self.from_point(from);
+        let a = self.link_start(from);
         let b = self.point(to);
         if self.plain {
             self.cost.w_fuel * self.cost.segment_fuel(a, b)
@@ -468,7 +468,7 @@ impl Graph for ThetaGraph<'_> {
             let c = self.direct_cost(from, to);
             return (c < limit).then_some(c);
         }
-        let (a, b) = (self.from_point(from), self.point(to));
+        let (a, b) = (self.link_start(from), self.point(to));
         let m = &self.cost;
         let dz = b[2] - a[2];
         let fixed = m.w_fuel * (m.fuel_per_m_climb * dz.max(0.0) + m.fuel_per_m_descent * (-dz).max(0.0));
