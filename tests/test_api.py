@@ -210,6 +210,36 @@ goal = [25, 20]
     assert plan.status == "infeasible"
 
 
+GAP = """
+[world]
+bounds = [[0, 40], [0, 20]]
+[[world.obstacles]]
+kind = "box"
+min = [19, -1]
+max = [21, 8.8]
+[[world.obstacles]]
+kind = "box"
+min = [19, 11.4]
+max = [21, 21]
+[mission]
+start = [2, 10]
+goal = [38, 10]
+"""
+
+
+def test_theta_star_exact_links_keep_a_narrow_gap_open() -> None:
+    # The gap leaves 1.2 m and 1.4 m beside the row of nodes at y = 10: enough for the
+    # 1 m inflation, not for the certified grid's 1.71 m.
+    scn = skyroute.loads_scenario(GAP)
+    plan = skyroute.plan(scn, "theta_star")
+    assert plan.status == "exact"
+    assert plan.length == pytest.approx(36.0, abs=1e-9)
+    assert plan.stats["min_clearance_m"] == pytest.approx(0.2, abs=1e-9)
+    assert skyroute.plan(scn, "theta_star", exact_links=False).status == "infeasible"
+    with pytest.raises(skyroute.ParameterError, match="exact_links"):
+        skyroute.plan(scn, "theta_star", exact_links=3)
+
+
 def test_tiny_budget_is_timeout(paper_2d: skyroute.Scenario) -> None:
     plan = skyroute.plan(paper_2d, "astar", max_expansions=5)
     assert plan.status == "timeout"
