@@ -97,3 +97,25 @@ def test_the_spec_example_flies_with_every_constraint_passing() -> None:
     assert {"min_segment", "max_turn_deg", "entry_tolerance_deg", "max_exposure"} <= names
     assert all(c["ok"] for c in plan.constraints), plan.report()
     assert plan.cost["threat"] > 0 and plan.source[-1] == "approach"
+
+
+def test_cli_field_plot_uses_the_plan_parameters(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import skyroute.field
+
+    seen: list[dict[str, object]] = []
+    real = skyroute.field.force_field_layer
+
+    def spy(scenario: skyroute.Scenario, planner: str, **params: object) -> object:
+        seen.append(params)
+        return real(scenario, planner, **params)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(skyroute.field, "force_field_layer", spy)
+    png = tmp_path / "f.png"
+    args = ["plan", str(U_TRAP), "--planner", "apf_improved", "--field", "--plot", str(png)]
+    assert main(args + ["--param", "eta=0.5", "--param", "shortcut=true"]) == 0
+    assert seen == [{"eta": 0.5, "shortcut": True}]
+    # A parameter the planner does not know fails the plan before any plot.
+    assert main(args + ["--param", "nope=1"]) == 2
+    assert len(seen) == 1

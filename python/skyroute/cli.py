@@ -79,6 +79,7 @@ def _write_outputs(
     png: Path | None,
     field: bool = False,
     scenario: skyroute.Scenario | None = None,
+    params: dict[str, Any] | None = None,
 ) -> None:
     if out is not None:
         out.parent.mkdir(parents=True, exist_ok=True)
@@ -91,7 +92,8 @@ def _write_outputs(
         if field and scenario is not None and plan.dim == 2:
             from skyroute.field import force_field_layer
 
-            layer = force_field_layer(scenario, plan.planner)
+            # The field of the planner as it flew: the same parameters.
+            layer = force_field_layer(scenario, plan.planner, **(params or {}))
         png.parent.mkdir(parents=True, exist_ok=True)
         plot_plan(plan, path=png, field=layer)
         print(f"wrote {png}")
@@ -121,7 +123,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if args.report:
         print()
         print(plan.report())
-    _write_outputs(plan, args.out, args.plot, field=args.field, scenario=scn)
+    params = dict(args.param or [])
+    _write_outputs(plan, args.out, args.plot, field=args.field, scenario=scn, params=params)
     if args.animate is not None:
         from skyroute.animate import animate_plan
 
