@@ -6,6 +6,7 @@ import json
 import math
 import xml.etree.ElementTree as ET
 
+import numpy as np
 import pytest
 
 from skyroute.export import (
@@ -293,4 +294,10 @@ origin = [47.397742, 8.545594, 488.0]
         pytest.skip(f"the planner gave no path ({plan['status']})")
     for fmt in FORMATS:
         back = parse_export(export_plan(plan, fmt, simplify=False, skip_ground_start=False), fmt)
-        assert max_err(back["path"], plan["path"]) < TOL_M
+        # An export flies the plan's waypoints (what the constraints were checked on).
+        assert max_err(back["path"], plan["waypoints"]) < TOL_M
+    # The grid path's staircase is flown as a few legs, each within 0.5 m of the path.
+    assert 2 <= len(plan["waypoints"]) < len(plan["path"]) // 4
+    path = np.asarray(plan["path"])
+    for w in plan["waypoints"]:
+        assert np.min(np.linalg.norm(path - np.asarray(w), axis=1)) < 1e-9

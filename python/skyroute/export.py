@@ -148,10 +148,15 @@ def _origin(plan: dict[str, Any], origin: Sequence[float] | None) -> tuple[float
 def waypoints(
     plan: dict[str, Any], simplify: bool = True, altitude_m: float = 10.0
 ) -> list[list[float]]:
-    """The local ``[x, y, z]`` waypoints an export flies: the plan's path vertices (collinear
-    runs merged when ``simplify``); a 2D plan flies at ``altitude_m`` above the origin's plane.
+    """The local ``[x, y, z]`` waypoints an export flies: the plan's ``waypoints`` (the
+    vertices the planner kept within ``waypoint_tolerance`` of the path, legs merged to
+    ``min_segment``, every leg verified: what the constraint checks and the timing were
+    computed on), else its path vertices; collinear runs merged when ``simplify``. A 2D
+    plan flies at ``altitude_m`` above the origin's plane.
     """
-    path = plan.get("path")
+    path = plan.get("waypoints")
+    if not isinstance(path, list) or len(path) < 2:
+        path = plan.get("path")
     if not isinstance(path, list) or not path:
         raise ExportError("plan.path is empty: nothing to export")
     z2d = float(altitude_m)

@@ -97,11 +97,16 @@ pub fn turn_angle(a: P3, b: P3, c: P3) -> f64 {
     cos.clamp(-1.0, 1.0).acos()
 }
 
-/// Waypoints from a path: collinear runs merged, then legs shorter than `min_segment`
-/// merged by dropping an interior vertex wherever the merged leg stays collision-free.
-/// A leg that cannot be merged stays, and the constraint check reports it.
-pub fn extract_waypoints(world: &World, path: &[P3], min_segment: f64, inflation: f64) -> Vec<P3> {
+/// Waypoints from a path: collinear runs merged; then the vertices the flight can do
+/// without within `tolerance` of the path (Douglas-Peucker, each merged leg verified
+/// collision-free: [`simplify`]); then legs shorter than `min_segment` merged by dropping
+/// an interior vertex wherever the merged leg stays collision-free. A leg that cannot be
+/// merged stays, and the constraint check reports it.
+pub fn extract_waypoints(world: &World, path: &[P3], min_segment: f64, tolerance: f64, inflation: f64) -> Vec<P3> {
     let mut wp = drop_collinear(path);
+    if tolerance > 0.0 {
+        wp = simplify(world, &wp, tolerance, inflation);
+    }
     if min_segment <= 0.0 {
         return wp;
     }
@@ -133,6 +138,58 @@ pub fn extract_waypoints(world: &World, path: &[P3], min_segment: f64, inflation
         }
     }
     wp
+}
+
+/// Douglas-Peucker with a collision check: the vertices of `path` to keep so that every
+/// dropped vertex lies within `tolerance` of the leg that replaces it and every leg is
+/// collision-free (a leg that is not is split at its farthest vertex, down to the
+/// path's own legs). The path's distance from a leg is largest at a vertex, so the
+/// simplified path stays within `tolerance` of the whole path.
+///
+/// ```
+/// use skyroute_core::smooth::simplify;
+/// use skyroute_core::world::World;
+/// let w = World::empty(2, [[0.0, 10.0], [0.0, 10.0], [0.0, 0.0]], 1.0);
+/// let wiggle = [[0.0, 5.0, 0.0], [1.0, 5.2, 0.0], [2.0, 4.9, 0.0], [3.0, 5.0, 0.0], [4.0, 7.0, 0.0]];
+/// assert_eq!(simplify(&w, &wiggle, 0.25, 0.5), vec![wiggle[0], wiggle[3], wiggle[4]]);
+/// ```
+pub fn simplify(world: &World, path: &[P3], tolerance: f64, inflation: f64) -> Vec<P3> {
+    let n = path.len();
+    if n <= 2 {
+        return path.to_vec();
+    }
+    let mut keep = vec![false; n];
+    keep[0] = true;
+    keep[n - 1] = true;
+    // Each split keeps one more vertex: at most n - 2 splits.
+    let mut stack = vec![(0, n - 1)];
+    while let Some((i, j)) = stack.pop() {
+        if j <= i + 1 {
+            continue;
+        }
+        let (mut far, mut dmax) = (i + 1, -1.0);
+        for (k, &q) in path.iter().enumerate().take(j).skip(i + 1) {
+            let d = point_segment_distance(q, path[i], path[j]);
+            if d > dmax {
+                (far, dmax) = (k, d);
+            }
+        }
+        if dmax <= tolerance && segment_free(world, path[i], path[j], inflation) {
+            continue;
+        }
+        keep[far] = true;
+        stack.push((i, far));
+        stack.push((far, j));
+    }
+    path.iter().zip(&keep).filter(|(_, &k)| k).map(|(&p, _)| p).collect()
+}
+
+fn point_segment_distance(p: P3, a: P3, b: P3) -> f64 {
+    let ab = sub(b, a);
+    let ap = sub(p, a);
+    let l2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
+    let t = if l2 > 0.0 { ((ap[0] * ab[0] + ap[1] * ab[1] + ap[2] * ab[2]) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    norm([ap[0] - t * ab[0], ap[1] - t * ab[1], ap[2] - t * ab[2]])
 }
 
 /// Evaluates a uniform cubic B-spline with control points `c` (clamped by tripling the
@@ -254,7 +311,7 @@ mod tests {
     fn waypoints_merge_short_legs() {
         let w = World::empty(2, [[0.0, 30.0], [0.0, 30.0], [0.0, 0.0]], 1.0);
         let path = vec![[0.0, 0.0, 0.0], [0.3, 0.1, 0.0], [10.0, 0.0, 0.0], [10.0, 0.2, 0.0], [10.0, 10.0, 0.0]];
-        let wp = extract_waypoints(&w, &path, 1.0, 0.5);
+        let wp = extract_waypoints(&w, &path, 1.0, 0.0, 0.5);
         for l in wp.windows(2) {
             assert!(dist(l[0], l[1]) >= 1.0, "{wp:?}");
         }

@@ -301,3 +301,37 @@ fn prefer_low_trades_length_for_altitude() {
         low.cost.w_threat * b.cost.threat + low.cost.w_fuel * b.cost.fuel + low.cost.w_altitude * b.cost.altitude;
     assert!((b.cost.total - total).abs() < 1e-9);
 }
+
+#[test]
+fn waypoints_stay_within_the_tolerance_of_a_field_path() {
+    let s = Scenario::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-3d.toml"))
+        .unwrap();
+    let mut cfg = PlannerConfig::named("hybrid");
+    let p = planners::plan(&s, &cfg).unwrap();
+    assert_eq!(p.status, Status::Exact);
+    let (path, wp) = (&p.path.points, &p.waypoints.points);
+    // The field's path has a vertex every step; a mission needs far fewer.
+    assert!(wp.len() * 5 < path.len(), "{} waypoints for {} path vertices", wp.len(), path.len());
+    assert!(skyroute_core::smooth::path_free(&s.world, wp, s.uav.inflation()));
+    // Every path vertex is within 0.5 m of the waypoint legs.
+    let near = |q: [f64; 3]| {
+        wp.windows(2)
+            .map(|w| {
+                let (a, b) = (w[0], w[1]);
+                let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+                let l2: f64 = ab.iter().map(|v| v * v).sum();
+                let t = (((q[0] - a[0]) * ab[0] + (q[1] - a[1]) * ab[1] + (q[2] - a[2]) * ab[2]) / l2).clamp(0.0, 1.0);
+                skyroute_core::geom::dist(q, [a[0] + t * ab[0], a[1] + t * ab[1], a[2] + t * ab[2]])
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let worst = path.iter().map(|&q| near(q)).fold(0.0, f64::max);
+    assert!(worst <= 0.5 + 1e-9 && worst > 0.05, "{worst}");
+    // Tolerance 0 keeps every vertex that is not collinear (legs merged to min_segment).
+    cfg.params.insert("waypoint_tolerance".into(), skyroute_core::params::ParamValue::Float(0.0));
+    let all = planners::plan(&s, &cfg).unwrap();
+    assert!(all.waypoints.points.len() > 3 * wp.len());
+    cfg.params.insert("waypoint_tolerance".into(), skyroute_core::params::ParamValue::Float(-1.0));
+    let e = planners::plan(&s, &cfg).unwrap_err().to_string();
+    assert!(e.contains("waypoint_tolerance") && e.contains("-1"), "{e}");
+}

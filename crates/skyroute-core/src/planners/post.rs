@@ -9,12 +9,13 @@
 //! - `smooth = true`: the verified B-spline (`smooth::bspline`), kept only when it is
 //!   collision-free and passes `max_turn_deg` where that is set; otherwise an event says
 //!   it was rejected and the polyline stays;
-//! - waypoints that honour `min_segment`, the time parameterisation, the route cost and
+//! - waypoints within `waypoint_tolerance` of the path (default 0.5 m, every leg
+//!   verified) that honour `min_segment`, the time parameterisation, the route cost and
 //!   the constraint checks; a failed `max_length`, `max_fuel` or `max_exposure` turns an
 //!   `exact` plan into `constraint_violated` (the path is still returned).
 //!
 //! These options are read from the planner parameters (`shortcut`, `smooth`,
-//! `smooth_corner_m`) and removed before the planner reads its own.
+//! `smooth_corner_m`, `waypoint_tolerance`) and removed before the planner reads its own.
 
 use crate::constraints::{self, heading_vector, DEFAULT_ENTRY_LENGTH_M};
 use crate::error::Result;
@@ -36,9 +37,16 @@ pub struct PostOptions {
     /// Start distance of the spline's corner control points from each corner, metres
     /// (default 2: a gentle curve at a quadrotor's scale; halved until verified).
     pub smooth_corner_m: f64,
+    /// How far the waypoints may leave the planned path, metres (default 0.5; 0 keeps
+    /// every vertex but collinear ones): a potential-field path of hundreds of short
+    /// steps becomes a mission an autopilot flies. Every leg is verified collision-free.
+    pub waypoint_tolerance: f64,
 }
 
-const NAMES: &[&str] = &["shortcut", "smooth", "smooth_corner_m"];
+/// The default [`PostOptions::waypoint_tolerance`], metres.
+pub const DEFAULT_WAYPOINT_TOLERANCE_M: f64 = 0.5;
+
+const NAMES: &[&str] = &["shortcut", "smooth", "smooth_corner_m", "waypoint_tolerance"];
 
 /// Splits the post-processing options off the planner parameters.
 pub fn split_options(cfg: &PlannerConfig) -> Result<(PlannerConfig, PostOptions)> {
@@ -49,7 +57,11 @@ pub fn split_options(cfg: &PlannerConfig) -> Result<(PlannerConfig, PostOptions)
         shortcut: r.boolean("shortcut", false)?,
         smooth: r.boolean("smooth", false)?,
         smooth_corner_m: r.positive("smooth_corner_m", 2.0)?,
+        waypoint_tolerance: r.float("waypoint_tolerance", DEFAULT_WAYPOINT_TOLERANCE_M)?,
     };
+    if !(opts.waypoint_tolerance >= 0.0) {
+        return Err(crate::error::Error::param("waypoint_tolerance", opts.waypoint_tolerance, "must be >= 0 (metres)"));
+    }
     r.finish()?;
     let mut rest = cfg.clone();
     rest.params.retain(|k, _| !NAMES.contains(&k.as_str()));
@@ -106,7 +118,7 @@ pub fn finish(scn: &Scenario, mut plan: Plan, opts: &PostOptions) -> Plan {
             plan.source = keep.iter().map(|&i| plan.source.get(i).copied().unwrap_or(Source::Astar)).collect();
         }
         if opts.smooth {
-            let wp = smooth::extract_waypoints(world, &plan.path.points, 0.0, infl);
+            let wp = smooth::extract_waypoints(world, &plan.path.points, 0.0, 0.0, infl);
             match smooth::bspline(world, &wp, infl, opts.smooth_corner_m) {
                 Some(curve) if turn_ok(scn, &curve) => {
                     plan.source = vec![Source::Smooth; curve.len()];
@@ -125,7 +137,23 @@ pub fn finish(scn: &Scenario, mut plan: Plan, opts: &PostOptions) -> Plan {
     }
     let path = &plan.path.points;
     let min_seg = scn.constraints.min_segment.unwrap_or(0.0);
-    let wp = if path.len() >= 2 { smooth::extract_waypoints(world, path, min_seg, infl) } else { path.clone() };
+    let wp = if path.len() >= 2 {
+        let wp = smooth::extract_waypoints(world, path, min_seg, opts.waypoint_tolerance, infl);
+        // Dropping vertices of a curve makes sharper turns: keep them all when that
+        // breaks a turn limit the path itself keeps.
+        if opts.waypoint_tolerance > 0.0 && !turn_ok(scn, &wp) {
+            let all = smooth::extract_waypoints(world, path, min_seg, 0.0, infl);
+            if turn_ok(scn, &all) {
+                all
+            } else {
+                wp
+            }
+        } else {
+            wp
+        }
+    } else {
+        path.clone()
+    };
     let tm = (wp.len() >= 2).then(|| timing::parameterise(&wp, &scn.uav));
     plan.length = crate::geom::polyline_length(path);
     plan.cost = scn.cost.path_cost(world, path);
