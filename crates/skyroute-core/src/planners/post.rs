@@ -59,7 +59,7 @@ pub fn split_options(cfg: &PlannerConfig) -> Result<(PlannerConfig, PostOptions)
         smooth_corner_m: r.positive("smooth_corner_m", 2.0)?,
         waypoint_tolerance: r.float("waypoint_tolerance", DEFAULT_WAYPOINT_TOLERANCE_M)?,
     };
-    if !(opts.waypoint_tolerance >= 0.0) {
+    if opts.waypoint_tolerance.is_nan() || opts.waypoint_tolerance < 0.0 {
         return Err(crate::error::Error::param("waypoint_tolerance", opts.waypoint_tolerance, "must be >= 0 (metres)"));
     }
     r.finish()?;
