@@ -39,9 +39,17 @@ pub fn block_outside_band(grid: &mut Grid, scn: &Scenario) {
     {
         return;
     }
-    for i in 0..grid.len() {
-        if !grid.blocked[i] && !scn.altitude_ok(grid.point(grid.coord(i))) {
-            grid.blocked[i] = true;
+    // The band depends on (x, y) only: one terrain lookup per column.
+    for y in 0..grid.size[1] {
+        for x in 0..grid.size[0] {
+            let (lo, hi) = scn.altitude_band(grid.point([x, y, 0]));
+            for z in 0..grid.size[2] {
+                let i = grid.index([x, y, z]);
+                let h = grid.point([x, y, z])[2];
+                if !grid.blocked[i] && !(h >= lo - 1e-9 && h <= hi + 1e-9) {
+                    grid.blocked[i] = true;
+                }
+            }
         }
     }
 }

@@ -19,8 +19,8 @@
 //! (`python -m skyroute.bench.ompl_bench`). `exact_links = false`, and any world with a
 //! voxel map, use the `astar` grid (the certified inflation, nodes outside the altitude
 //! band blocked) with the grid walk alone. Edge and segment costs are the mission's
-//! `w_fuel * fuel + w_threat * exposure`; the heuristic is the straight-line fuel,
-//! admissible for any-angle paths.
+//! `w_fuel * fuel + w_threat * exposure`; the heuristic is the straight-line fuel with
+//! its climb and descent terms, admissible and consistent for any-angle paths.
 //!
 //! When the assumed link of an expanded node is blocked, its parent becomes the cheapest
 //! expanded neighbour whose link is visible, priced by the link's own cost (climbing
@@ -425,8 +425,15 @@ impl Graph for ThetaGraph<'_> {
         self.class.len()
     }
 
+    /// The fuel of the straight line to the goal, climb and descent included: any path
+    /// climbs at least the height it must gain (consistent: each term obeys the
+    /// triangle inequality of its edge-cost term).
     fn heuristic(&self, node: u32) -> f64 {
-        self.h_scale * dist(self.point(node), self.goal_p)
+        let p = self.point(node);
+        let dz = self.goal_p[2] - p[2];
+        let m = &self.cost;
+        self.h_scale * dist(p, self.goal_p)
+            + m.w_fuel * (m.fuel_per_m_climb * dz.max(0.0) + m.fuel_per_m_descent * (-dz).max(0.0))
     }
 
     fn is_goal(&self, node: u32) -> bool {
