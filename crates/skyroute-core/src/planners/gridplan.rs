@@ -46,7 +46,8 @@ pub fn block_outside_band(grid: &mut Grid, scn: &Scenario) {
             for z in 0..grid.size[2] {
                 let i = grid.index([x, y, z]);
                 let h = grid.point([x, y, z])[2];
-                if !grid.blocked[i] && !(h >= lo - 1e-9 && h <= hi + 1e-9) {
+                let inside = h >= lo - 1e-9 && h <= hi + 1e-9;
+                if !inside && !grid.blocked[i] {
                     grid.blocked[i] = true;
                 }
             }
