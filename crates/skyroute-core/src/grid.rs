@@ -186,7 +186,7 @@ impl Grid {
     /// touching only the nodes of its bounding box; returns how many it newly blocked.
     /// Incremental: a shape sensed later is added without re-rasterising the world.
     ///
-    /// In 3D, the convex shapes (sphere, vertical cylinder, hemisphere above its base) are
+    /// In 3D, the convex shapes (sphere, vertical cylinder, hemisphere) are
     /// filled column by column: the nodes of an `(x, y)` column within the inflation form
     /// one `z` interval known in closed form, so only its two end nodes are tested with
     /// the signed distance (which keeps the result exactly that of the per-node test).
@@ -220,6 +220,23 @@ impl Grid {
                     } else if dh < inflation {
                         let e = (inflation * inflation - dh * dh).sqrt();
                         Some(Some((c[2] - e, c[2] + h + e)))
+                    } else {
+                        Some(None)
+                    }
+                }
+                Shape::Hemisphere { center: c, radius: r } => {
+                    // Above the base the inflated dome is the ball of radius r + inflation;
+                    // below it, the base disc grown by the inflation (a rounded rim).
+                    let big = (r + inflation).powi(2) - rr(c);
+                    if big <= 0.0 {
+                        return Some(None);
+                    }
+                    let top = c[2] + big.sqrt();
+                    let dh = rr(c).sqrt() - r;
+                    if dh < 0.0 {
+                        Some(Some((c[2] - inflation, top)))
+                    } else if dh < inflation {
+                        Some(Some((c[2] - (inflation * inflation - dh * dh).sqrt(), top)))
                     } else {
                         Some(None)
                     }

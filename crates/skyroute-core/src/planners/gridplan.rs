@@ -39,17 +39,37 @@ pub fn block_outside_band(grid: &mut Grid, scn: &Scenario) {
     {
         return;
     }
-    // The band depends on (x, y) only: one terrain lookup per column.
+    // The band depends on (x, y) only: one terrain lookup per column, and only the nodes
+    // outside it are visited (the test is `Scenario::altitude_ok`'s, node by node).
+    let nz = grid.size[2];
+    let (oz, res) = (grid.origin[2], grid.resolution);
     for y in 0..grid.size[1] {
         for x in 0..grid.size[0] {
             let (lo, hi) = scn.altitude_band(grid.point([x, y, 0]));
-            for z in 0..grid.size[2] {
-                let i = grid.index([x, y, z]);
-                let h = grid.point([x, y, z])[2];
-                let inside = h >= lo - 1e-9 && h <= hi + 1e-9;
-                if !inside && !grid.blocked[i] {
-                    grid.blocked[i] = true;
-                }
+            let inside = |z: usize| {
+                let h = oz + z as f64 * res;
+                h >= lo - 1e-9 && h <= hi + 1e-9
+            };
+            // The first and last node inside, from the formula, then checked.
+            let guess = |v: f64| ((v - oz) / res).round().clamp(0.0, nz as f64 - 1.0) as usize;
+            let mut z0 = guess(lo);
+            while z0 > 0 && inside(z0 - 1) {
+                z0 -= 1;
+            }
+            while z0 < nz && !inside(z0) {
+                z0 += 1;
+            }
+            let mut z1 = guess(hi).max(z0);
+            while z1 + 1 < nz && inside(z1 + 1) {
+                z1 += 1;
+            }
+            while z1 > z0 && !inside(z1) {
+                z1 -= 1;
+            }
+            let base = grid.index([x, y, 0]);
+            let stride = grid.size[0] * grid.size[1];
+            for z in (0..z0).chain(if z0 < nz { z1 + 1..nz } else { nz..nz }) {
+                grid.blocked[base + z * stride] = true;
             }
         }
     }
