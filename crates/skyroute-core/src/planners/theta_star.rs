@@ -58,6 +58,7 @@ use crate::params::ParamReader;
 use crate::plan::{Event, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
 use crate::world::World;
+use std::cell::Cell;
 
 /// A rasterised world as an any-angle search graph. Node ids index a copy of the grid
 /// padded with one blocked cell on every side (no bounds checks in the hot loop); each
@@ -79,7 +80,7 @@ pub struct ThetaGraph<'a> {
     exact: Option<&'a ObstacleSet<'a>>,
     /// Per node, its exact margin (clearance minus inflation) as `f32` bits, computed on
     /// first use; 0 = not yet (a margin of +0 is stored as -0).
-    margin: Vec<std::cell::Cell<u32>>,
+    margin: &'a [Cell<u32>],
     /// Half a cell diagonal: the farthest a point of a node's cell is from the node.
     half_diag: f64,
     /// Neighbourhood cells: (bit, id offset).
@@ -96,6 +97,20 @@ pub struct ThetaGraph<'a> {
     /// The last `from` of [`Graph::direct_cost`] and its point: Lazy Theta* links all
     /// successors of an expansion to the same grandparent.
     from_cache: std::cell::Cell<(u32, P3)>,
+}
+
+/// What a graph with exact links needs besides the certified grid.
+pub struct ExactLinks<'a> {
+    /// The world rasterised with the plain inflation and the band.
+    pub plain: &'a Grid,
+    /// The inflated obstacles, for the exact segment test and the node margins.
+    pub obstacles: &'a ObstacleSet<'a>,
+    /// True for a node (grid coordinates) inside the altitude band; `None`: no band.
+    pub in_band: Option<&'a dyn Fn([usize; 3]) -> bool>,
+    /// Zeroed scratch for the node margins, [`ThetaGraph::node_count`] long: allocate it
+    /// as `vec![0u32; n]` (pages zeroed on first touch, so a search pays only for the
+    /// nodes it looks at) and pass `Cell::from_mut(&mut v[..]).as_slice_of_cells()`.
+    pub margins: &'a [Cell<u32>],
 }
 
 /// A node outside the altitude band, of a voxel map, or in the padding: no segment
@@ -118,33 +133,29 @@ impl<'a> ThetaGraph<'a> {
         Self::build(safe, None, world, cost, goal)
     }
 
-    /// The graph of an analytic world tested exactly: `plain` is the world rasterised
-    /// with the plain inflation and the band, `safe` with the certified inflation and
-    /// the band, `exact` the inflated obstacles. Nodes free in `plain` are nodes of the
-    /// graph; a link between two nodes free in `safe` is certified by the grid, any
-    /// other by `exact`. Successor edges are optimistic (every free neighbour): the
-    /// engine checks each link with [`Graph::visible`] before it is used. The narrow
-    /// gaps the certified inflation closes (half a cell diagonal on each side) stay open.
-    pub fn exact(
-        safe: &Grid,
-        plain: &Grid,
-        exact: &'a ObstacleSet<'a>,
-        in_band: impl Fn([usize; 3]) -> bool,
-        world: &'a World,
-        cost: CostModel,
-        goal: [usize; 3],
-    ) -> Self {
-        Self::build(safe, Some((plain, exact, &in_band)), world, cost, goal)
+    /// The graph of an analytic world tested exactly (see [`ExactLinks`]): `safe` is the
+    /// world rasterised with the certified inflation and the band. Nodes free in
+    /// `links.plain` are nodes of the graph; a link between two nodes free in `safe` is
+    /// certified by the grid, any other by the exact test. Successor edges are
+    /// optimistic (every free neighbour): the engine checks each link with
+    /// [`Graph::visible`] before it is used. The narrow gaps the certified inflation
+    /// closes (half a cell diagonal on each side) stay open.
+    pub fn exact(safe: &Grid, links: ExactLinks<'a>, world: &'a World, cost: CostModel, goal: [usize; 3]) -> Self {
+        Self::build(safe, Some(links), world, cost, goal)
     }
 
-    #[allow(clippy::type_complexity)]
-    fn build(
-        safe: &Grid,
-        plain: Option<(&Grid, &'a ObstacleSet<'a>, &dyn Fn([usize; 3]) -> bool)>,
-        world: &'a World,
-        cost: CostModel,
-        goal: [usize; 3],
-    ) -> Self {
+    /// The number of node ids of the graph of `grid` (padded by a cell on every side):
+    /// the length of [`ExactLinks::margins`].
+    pub fn node_count(grid: &Grid) -> usize {
+        let s = grid.size;
+        if grid.dim == 3 {
+            (s[0] + 2) * (s[1] + 2) * (s[2] + 2)
+        } else {
+            (s[0] + 2) * (s[1] + 2)
+        }
+    }
+
+    fn build(safe: &Grid, links: Option<ExactLinks<'a>>, world: &'a World, cost: CostModel, goal: [usize; 3]) -> Self {
         let grid = safe;
         let dim = grid.dim;
         let s = grid.size;
@@ -153,19 +164,30 @@ impl<'a> ThetaGraph<'a> {
         let mut class = vec![BLOCKED; pdims[0] * pdims[1] * pdims[2]];
         for z in 0..s[2] {
             for y in 0..s[1] {
-                for x in 0..s[0] {
-                    let i = (x + 1) + pdims[0] * ((y + 1) + pdims[1] * (z + zpad));
-                    let gi = grid.index([x, y, z]);
-                    class[i] = if !grid.blocked[gi] {
-                        SAFE
-                    } else {
-                        match plain {
-                            None => BLOCKED,
-                            Some((p, _, _)) if !p.blocked[gi] => NEAR,
-                            Some((_, _, in_band)) if in_band([x, y, z]) => OBSTACLE,
-                            Some(_) => BLOCKED,
+                let g0 = grid.index([0, y, z]);
+                let p0 = 1 + pdims[0] * ((y + 1) + pdims[1] * (z + zpad));
+                let out = &mut class[p0..p0 + s[0]];
+                let certified = &grid.blocked[g0..g0 + s[0]];
+                match &links {
+                    None => {
+                        for (c, &b) in out.iter_mut().zip(certified) {
+                            *c = if b { BLOCKED } else { SAFE };
                         }
-                    };
+                    }
+                    Some(l) => {
+                        let plain = &l.plain.blocked[g0..g0 + s[0]];
+                        for x in 0..s[0] {
+                            out[x] = if !certified[x] {
+                                SAFE
+                            } else if !plain[x] {
+                                NEAR
+                            } else if l.in_band.is_none_or(|f| f([x, y, z])) {
+                                OBSTACLE
+                            } else {
+                                BLOCKED
+                            };
+                        }
+                    }
                 }
             }
         }
@@ -183,7 +205,9 @@ impl<'a> ThetaGraph<'a> {
             }
         }
         let nb = deltas.iter().map(|&d| (bit(d), off(d))).collect();
-        let exact = plain.map(|(_, e, _)| e);
+        let exact = links.as_ref().map(|l| l.obstacles);
+        let margin = links.as_ref().map_or(&[][..], |l| l.margins);
+        assert!(exact.is_none() || margin.len() == class.len(), "ExactLinks::margins must hold node_count cells");
         let moves = deltas
             .iter()
             .map(|&d| {
@@ -205,11 +229,7 @@ impl<'a> ThetaGraph<'a> {
             pdims,
             origin: grid.origin,
             res: grid.resolution,
-            margin: if exact.is_some() {
-                (0..class.len()).map(|_| std::cell::Cell::new(0)).collect()
-            } else {
-                Vec::new()
-            },
+            margin,
             class,
             node_min: if exact.is_some() { NEAR } else { SAFE },
             exact,
@@ -544,8 +564,20 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
         plan.events.push(e);
         return Ok(plan);
     };
+    let band = |c: [usize; 3]| scn.altitude_ok(grid.point(c));
+    let has_band = scn.world.dim == 3
+        && (scn.constraints.h_min.is_some() || scn.constraints.h_max.is_some() || scn.world.terrain.is_some());
+    let mut margins = vec![0u32; if plain.is_some() { ThetaGraph::node_count(&grid) } else { 0 }];
     let graph = match &plain {
-        Some(p) => ThetaGraph::exact(&grid, p, &obstacles, |c| scn.altitude_ok(grid.point(c)), &scn.world, scn.cost, g),
+        Some(p) => {
+            let links = ExactLinks {
+                plain: p,
+                obstacles: &obstacles,
+                in_band: if has_band { Some(&band) } else { None },
+                margins: Cell::from_mut(&mut margins[..]).as_slice_of_cells(),
+            };
+            ThetaGraph::exact(&grid, links, &scn.world, scn.cost, g)
+        }
         None => ThetaGraph::new(&grid, &scn.world, scn.cost, g),
     };
     let limits = SearchLimits { heuristic_weight, max_expansions: cfg.max_expansions, deadline };
@@ -599,7 +631,14 @@ mod tests {
             let safe = Grid::rasterise(&scn.world, certified_inflation(infl, scn.world.resolution, 3)).unwrap();
             let plain = Grid::rasterise(&scn.world, infl).unwrap();
             let obs = ObstacleSet::from_world(&scn.world, infl).unwrap();
-            let g = ThetaGraph::exact(&safe, &plain, &obs, |_| true, &scn.world, scn.cost, [0, 0, 0]);
+            let mut margins = vec![0u32; ThetaGraph::node_count(&safe)];
+            let links = ExactLinks {
+                plain: &plain,
+                obstacles: &obs,
+                in_band: None,
+                margins: Cell::from_mut(&mut margins[..]).as_slice_of_cells(),
+            };
+            let g = ThetaGraph::exact(&safe, links, &scn.world, scn.cost, [0, 0, 0]);
             let s = safe.size;
             let node = |rng: &mut rand_pcg::Pcg64| loop {
                 let c = [rng.random_range(0..s[0]), rng.random_range(0..s[1]), rng.random_range(0..12)];
