@@ -50,6 +50,15 @@ pub fn shortcut(world: &World, path: &[P3], inflation: f64) -> Vec<P3> {
 
 /// The indices of the vertices that [`shortcut`] keeps.
 pub fn shortcut_indices(world: &World, path: &[P3], inflation: f64) -> Vec<usize> {
+    shortcut_indices_by(path, &|a, b| segment_free(world, a, b, inflation))
+}
+
+/// A segment test: true when the inflated UAV can fly `a -> b` ([`segment_free`], or
+/// an [`crate::planners::apf::ObstacleSet`]'s exact test).
+pub type SegmentClear<'a> = &'a dyn Fn(P3, P3) -> bool;
+
+/// [`shortcut_indices`] with the segment test `clear`.
+pub fn shortcut_indices_by(path: &[P3], clear: SegmentClear) -> Vec<usize> {
     if path.len() <= 2 {
         return (0..path.len()).collect();
     }
@@ -57,13 +66,73 @@ pub fn shortcut_indices(world: &World, path: &[P3], inflation: f64) -> Vec<usize
     let mut i = 0;
     while i < path.len() - 1 {
         let mut j = i + 1;
-        while j + 1 < path.len() && segment_free(world, path[i], path[j + 1], inflation) {
+        while j + 1 < path.len() && clear(path[i], path[j + 1]) {
             j += 1;
         }
         out.push(j);
         i = j;
     }
     out
+}
+
+/// Continuous shortcutting after [`shortcut_indices_by`]: each interior vertex slides
+/// towards the chord of its two neighbours, as far as both its legs stay clear (eight
+/// halvings), and a vertex whose neighbours see each other is dropped; passes repeat
+/// until one shortens the path by less than 1e-4 of its length, at most `max_passes`.
+/// Every vertex only ever moves to a position whose legs were tested, and each move
+/// shortens the path (the length through a point is convex, least on the chord).
+/// Returns `(index of the input vertex, its new position)` for the vertices kept.
+///
+/// ```
+/// use skyroute_core::smooth::tighten;
+/// // A corner far off the straight line, nothing in the way: it slides onto the chord
+/// // and is dropped.
+/// let path = [[0.0, 0.0, 0.0], [5.0, 4.0, 0.0], [10.0, 0.0, 0.0]];
+/// let out = tighten(&path, &|_, _| true, 10);
+/// assert_eq!(out.iter().map(|v| v.0).collect::<Vec<_>>(), vec![0, 2]);
+/// ```
+pub fn tighten(path: &[P3], clear: SegmentClear, max_passes: usize) -> Vec<(usize, P3)> {
+    let mut p: Vec<(usize, P3)> = path.iter().copied().enumerate().collect();
+    let length = |p: &[(usize, P3)]| p.windows(2).map(|w| dist(w[0].1, w[1].1)).sum::<f64>();
+    for _ in 0..max_passes {
+        let before = length(&p);
+        let mut i = 1;
+        while i + 1 < p.len() {
+            let (a, b, c) = (p[i - 1].1, p[i].1, p[i + 1].1);
+            if clear(a, c) {
+                p.remove(i);
+                continue;
+            }
+            let ac = sub(c, a);
+            let l2 = ac[0] * ac[0] + ac[1] * ac[1] + ac[2] * ac[2];
+            let t = if l2 > 0.0 {
+                (((b[0] - a[0]) * ac[0] + (b[1] - a[1]) * ac[1] + (b[2] - a[2]) * ac[2]) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let target = [a[0] + t * ac[0], a[1] + t * ac[1], a[2] + t * ac[2]];
+            let at =
+                |m: f64| [b[0] + m * (target[0] - b[0]), b[1] + m * (target[1] - b[1]), b[2] + m * (target[2] - b[2])];
+            let (mut lo, mut hi) = (0.0f64, 1.0f64);
+            for _ in 0..8 {
+                let m = 0.5 * (lo + hi);
+                let q = at(m);
+                if clear(a, q) && clear(q, c) {
+                    lo = m;
+                } else {
+                    hi = m;
+                }
+            }
+            if lo > 0.0 {
+                p[i].1 = at(lo);
+            }
+            i += 1;
+        }
+        if before - length(&p) < 1e-4 * before {
+            break;
+        }
+    }
+    p
 }
 
 /// Removes vertices where the path goes straight on (turn below `1e-6` rad).
@@ -103,9 +172,14 @@ pub fn turn_angle(a: P3, b: P3, c: P3) -> f64 {
 /// an interior vertex wherever the merged leg stays collision-free. A leg that cannot be
 /// merged stays, and the constraint check reports it.
 pub fn extract_waypoints(world: &World, path: &[P3], min_segment: f64, tolerance: f64, inflation: f64) -> Vec<P3> {
+    extract_waypoints_by(path, min_segment, tolerance, &|a, b| segment_free(world, a, b, inflation))
+}
+
+/// [`extract_waypoints`] with the segment test `clear`.
+pub fn extract_waypoints_by(path: &[P3], min_segment: f64, tolerance: f64, clear: SegmentClear) -> Vec<P3> {
     let mut wp = drop_collinear(path);
     if tolerance > 0.0 {
-        wp = simplify(world, &wp, tolerance, inflation);
+        wp = simplify_by(&wp, tolerance, clear);
     }
     if min_segment <= 0.0 {
         return wp;
@@ -130,7 +204,7 @@ pub fn extract_waypoints(world: &World, path: &[P3], min_segment: f64, tolerance
             }
         }
         let Some((_, k)) = best else { break };
-        if segment_free(world, wp[k - 1], wp[k + 1], inflation) {
+        if clear(wp[k - 1], wp[k + 1]) {
             wp.remove(k);
             blocked.remove(k);
         } else {
@@ -154,6 +228,11 @@ pub fn extract_waypoints(world: &World, path: &[P3], min_segment: f64, tolerance
 /// assert_eq!(simplify(&w, &wiggle, 0.25, 0.5), vec![wiggle[0], wiggle[3], wiggle[4]]);
 /// ```
 pub fn simplify(world: &World, path: &[P3], tolerance: f64, inflation: f64) -> Vec<P3> {
+    simplify_by(path, tolerance, &|a, b| segment_free(world, a, b, inflation))
+}
+
+/// [`simplify`] with the segment test `clear`.
+pub fn simplify_by(path: &[P3], tolerance: f64, clear: SegmentClear) -> Vec<P3> {
     let n = path.len();
     if n <= 2 {
         return path.to_vec();
@@ -174,7 +253,7 @@ pub fn simplify(world: &World, path: &[P3], tolerance: f64, inflation: f64) -> V
                 (far, dmax) = (k, d);
             }
         }
-        if dmax <= tolerance && segment_free(world, path[i], path[j], inflation) {
+        if dmax <= tolerance && clear(path[i], path[j]) {
             continue;
         }
         keep[far] = true;

@@ -205,6 +205,36 @@ impl PyScenario {
         json_to_py(py, &self.planner_json())
     }
 
+    /// The distance in metres from the point `(x, y[, z])` to the nearest obstacle surface
+    /// (negative inside one): analytic shapes exactly, a voxel map by its distance field.
+    /// The UAV keeps clear where it is at least `uav.radius + uav.margin`. A coordinate
+    /// that is not finite is an `InvalidValueError` naming it.
+    ///
+    /// >>> import skyroute
+    /// >>> s = skyroute.loads_scenario('''
+    /// ... [world]
+    /// ... bounds = [[0, 10], [0, 10]]
+    /// ... obstacles = [{ kind = "circle", center = [5, 5], radius = 2 }]
+    /// ... [mission]
+    /// ... start = [1, 1]
+    /// ... goal = [9, 9]
+    /// ... ''')
+    /// >>> s.clearance_at(9.0, 5.0), s.clearance_at(5.0, 5.0)
+    /// (2.0, -2.0)
+    #[pyo3(signature = (x, y, z=0.0))]
+    fn clearance_at(&self, py: Python<'_>, x: f64, y: f64, z: f64) -> PyResult<f64> {
+        for (name, v) in [("x", x), ("y", y), ("z", z)] {
+            if !v.is_finite() {
+                return Err(crate::errors::to_py(
+                    py,
+                    skyroute_core::Error::invalid(name, v, "must be a finite number"),
+                ));
+            }
+        }
+        let p = if self.inner.world.dim == 2 { [x, y, 0.0] } else { [x, y, z] };
+        Ok(self.inner.world.clearance(p))
+    }
+
     /// The resolved scenario as a dict (generated obstacles included).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         Ok(json_to_py(py, &self.to_json_value())?.cast_into::<PyDict>()?)

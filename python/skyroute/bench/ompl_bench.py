@@ -5,7 +5,8 @@ vertical cylinders (seeded), a UAV of radius 0.5 m with a 0.5 m margin, flying c
 corner. skyroute plans it with ``theta_star`` plus the line-of-sight shortcut (when the
 planner exists, else ``astar`` plus shortcut); OMPL (PyPI ``ompl``) plans the same
 problem with InformedRRT* and BIT* under a 1 s budget, with a state validity checker
-that tests the same inflated analytic obstacles (vectorised numpy) and the same bounds.
+that tests the same inflated analytic obstacles (``Scenario.clearance_at``, skyroute's
+exact clearance) and the same bounds.
 Reported, in the same run: path length, time, and the ratios.
 
 ``python -m skyroute.bench.ompl_bench [--seed 1] [--budget 1.0] [--size 128]``
@@ -112,34 +113,6 @@ def run_skyroute(w: dict[str, Any], repeats: int = 5, resolution: float = 1.0) -
     }
 
 
-class _Checker:
-    """Inflated analytic obstacles, tested with numpy (one state or many)."""
-
-    def __init__(self, w: dict[str, Any]):
-        sph = [o for o in w["obstacles"] if o["kind"] == "sphere"]
-        cyl = [o for o in w["obstacles"] if o["kind"] == "cylinder"]
-        self.sc = np.array([o["center"] for o in sph]).reshape(-1, 3)
-        self.sr = np.array([o["radius"] + INFLATION for o in sph])
-        self.cc = np.array([o["center"][:2] for o in cyl]).reshape(-1, 2)
-        self.cr = np.array([o["radius"] for o in cyl])
-        self.ch = np.array([o["height"] for o in cyl])
-
-    def free(self, p: Sequence[float]) -> bool:
-        x, y, z = p[0], p[1], p[2]
-        if len(self.sr):
-            d2 = (self.sc[:, 0] - x) ** 2 + (self.sc[:, 1] - y) ** 2 + (self.sc[:, 2] - z) ** 2
-            if np.any(d2 < self.sr**2):
-                return False
-        if len(self.cr):
-            dxy = np.sqrt((self.cc[:, 0] - x) ** 2 + (self.cc[:, 1] - y) ** 2) - self.cr
-            dz = z - self.ch
-            out = np.sqrt(np.maximum(dxy, 0) ** 2 + np.maximum(dz, 0) ** 2)
-            inside = np.minimum(np.maximum(dxy, dz), 0)
-            if np.any(out + inside < INFLATION):
-                return False
-        return True
-
-
 def run_ompl(w: dict[str, Any], planner: str, budget_s: float = 1.0) -> dict[str, Any]:
     """OMPL's ``planner`` (``InformedRRTstar`` or ``BITstar``) on the same problem."""
     from ompl import base as ob
@@ -155,8 +128,10 @@ def run_ompl(w: dict[str, Any], planner: str, budget_s: float = 1.0) -> dict[str
     bounds.setHigh(float(s))
     space.setBounds(bounds)
     ss = og.SimpleSetup(space)
-    chk = _Checker(w)
-    ss.setStateValidityChecker(lambda st: chk.free([st[0], st[1], st[2]]))
+    # The same inflated shapes skyroute plans around, by skyroute's exact clearance (about
+    # a microsecond a state: OMPL is not slowed by a Python geometry loop).
+    clearance = _scenario(w).clearance_at
+    ss.setStateValidityChecker(lambda st: clearance(st[0], st[1], st[2]) >= INFLATION)
     si = ss.getSpaceInformation()
     si.setStateValidityCheckingResolution(0.25 / s)  # 0.25 m along a motion
     start, goal = space.allocState(), space.allocState()

@@ -5,7 +5,10 @@
 //!   (source `approach`) arrives at the goal along the heading; an approach point that is
 //!   out of bounds or blocked, or an approach leg that is blocked, is status `infeasible`
 //!   with the reason in the events;
-//! - `shortcut = true`: the line-of-sight shortcut pass (`smooth::shortcut`);
+//! - `shortcut = true`: the line-of-sight shortcut pass (`smooth::shortcut`), then
+//!   continuous shortcutting (`smooth::tighten`: corners slide towards their neighbours'
+//!   chord while both legs stay clear and inside the altitude band); the entry approach
+//!   leg is kept as planned;
 //! - `smooth = true`: the verified B-spline (`smooth::bspline`), kept only when it is
 //!   collision-free and passes `max_turn_deg` where that is set; otherwise an event says
 //!   it was rejected and the polyline stays;
@@ -17,6 +20,7 @@
 //! These options are read from the planner parameters (`shortcut`, `smooth`,
 //! `smooth_corner_m`, `waypoint_tolerance`) and removed before the planner reads its own.
 
+use super::apf::ObstacleSet;
 use crate::constraints::{self, heading_vector, DEFAULT_ENTRY_LENGTH_M};
 use crate::error::Result;
 use crate::geom::P3;
@@ -45,6 +49,9 @@ pub struct PostOptions {
 
 /// The default [`PostOptions::waypoint_tolerance`], metres.
 pub const DEFAULT_WAYPOINT_TOLERANCE_M: f64 = 0.5;
+
+/// The most passes of continuous shortcutting ([`smooth::tighten`]).
+const TIGHTEN_PASSES: usize = 8;
 
 const NAMES: &[&str] = &["shortcut", "smooth", "smooth_corner_m", "waypoint_tolerance"];
 
@@ -111,11 +118,33 @@ pub fn with_entry_leg(
 pub fn finish(scn: &Scenario, mut plan: Plan, opts: &PostOptions) -> Plan {
     let infl = scn.uav.inflation();
     let world = &scn.world;
+    // One obstacle index for every segment test of the post-processing: exact for the
+    // shapes (`Shape::segment_clear`), Lipschitz bisection for a map.
+    let obs = ObstacleSet::from_world(world, infl).ok();
+    let clear = |a: P3, b: P3| match &obs {
+        Some(o) => o.segment_clear(a, b),
+        None => smooth::segment_free(world, a, b, infl),
+    };
     if plan.path.points.len() >= 2 && matches!(plan.status, Status::Exact | Status::Approximate) {
         if opts.shortcut {
-            let keep = smooth::shortcut_indices(world, &plan.path.points, infl);
-            plan.path.points = keep.iter().map(|&i| plan.path.points[i]).collect();
-            plan.source = keep.iter().map(|&i| plan.source.get(i).copied().unwrap_or(Source::Astar)).collect();
+            // The entry approach leg stays as planned (its heading is the constraint).
+            let n = plan.path.points.len();
+            let tail = usize::from(n > 2 && plan.source.last() == Some(&Source::Approach));
+            let head = &plan.path.points[..n - tail];
+            let keep = smooth::shortcut_indices_by(head, &clear);
+            let kept: Vec<P3> = keep.iter().map(|&i| head[i]).collect();
+            // Continuous shortcutting; moved corners stay inside the altitude band.
+            let in_band = |a: P3, b: P3| scn.altitude_ok(a) && scn.altitude_ok(b) && clear(a, b);
+            let tight = smooth::tighten(&kept, &in_band, TIGHTEN_PASSES);
+            let source_of = |i: usize| plan.source.get(i).copied().unwrap_or(Source::Astar);
+            let mut points: Vec<P3> = tight.iter().map(|v| v.1).collect();
+            let mut source: Vec<Source> = tight.iter().map(|v| source_of(keep[v.0])).collect();
+            if tail == 1 {
+                points.push(plan.path.points[n - 1]);
+                source.push(Source::Approach);
+            }
+            plan.path.points = points;
+            plan.source = source;
         }
         if opts.smooth {
             let wp = smooth::extract_waypoints(world, &plan.path.points, 0.0, 0.0, infl);
@@ -138,11 +167,11 @@ pub fn finish(scn: &Scenario, mut plan: Plan, opts: &PostOptions) -> Plan {
     let path = &plan.path.points;
     let min_seg = scn.constraints.min_segment.unwrap_or(0.0);
     let wp = if path.len() >= 2 {
-        let wp = smooth::extract_waypoints(world, path, min_seg, opts.waypoint_tolerance, infl);
+        let wp = smooth::extract_waypoints_by(path, min_seg, opts.waypoint_tolerance, &clear);
         // Dropping vertices of a curve makes sharper turns: keep them all when that
         // breaks a turn limit the path itself keeps.
         if opts.waypoint_tolerance > 0.0 && !turn_ok(scn, &wp) {
-            let all = smooth::extract_waypoints(world, path, min_seg, 0.0, infl);
+            let all = smooth::extract_waypoints_by(path, min_seg, 0.0, &clear);
             if turn_ok(scn, &all) {
                 all
             } else {
