@@ -335,3 +335,43 @@ fn waypoints_stay_within_the_tolerance_of_a_field_path() {
     let e = planners::plan(&s, &cfg).unwrap_err().to_string();
     assert!(e.contains("waypoint_tolerance") && e.contains("-1"), "{e}");
 }
+
+#[test]
+fn continuous_shortcutting_is_clear_shorter_and_keeps_the_entry_leg_and_the_band() {
+    // Hemispheres on rising terrain-free ground, a band, and an entry heading: the
+    // shortcut pass (line of sight, then corners slid towards their chords) must keep the
+    // approach leg as planned, stay in the band, and never touch an obstacle.
+    let mut s = Scenario::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-3d.toml"))
+        .unwrap();
+    s.constraints.h_min = Some(2.0);
+    s.constraints.h_max = Some(14.0);
+    s.start = [1.0, 1.0, 2.0];
+    s.constraints.entry_heading_deg = Some(45.0);
+    s.constraints.entry_tolerance_deg = Some(2.0);
+    for seed in 1..=6 {
+        s.reseed(seed).unwrap();
+        for name in ["astar", "theta_star"] {
+            let mut cfg = PlannerConfig::named(name);
+            let raw = planners::plan(&s, &cfg).unwrap();
+            cfg.params.insert("shortcut".into(), skyroute_core::params::ParamValue::Bool(true));
+            let p = planners::plan(&s, &cfg).unwrap();
+            if raw.status != Status::Exact {
+                continue;
+            }
+            assert_eq!(p.status, Status::Exact, "{name} seed {seed}");
+            assert!(p.length <= raw.length + 1e-9, "{name} seed {seed}: {} > {}", p.length, raw.length);
+            assert_eq!(p.source.last(), Some(&skyroute_core::plan::Source::Approach), "{name} seed {seed}");
+            assert!(check(&p, "entry_tolerance_deg").ok, "{name} seed {seed}");
+            assert!(p.path.points.iter().all(|&q| s.altitude_ok(q)), "{name} seed {seed}");
+            // Dense sampling of the true clearance, independent of the segment tests.
+            for w in p.path.points.windows(2) {
+                let n = (skyroute_core::geom::dist(w[0], w[1]) / 0.01).ceil() as usize + 1;
+                for i in 0..=n {
+                    let t = i as f64 / n as f64;
+                    let q = [0, 1, 2].map(|k| w[0][k] + t * (w[1][k] - w[0][k]));
+                    assert!(s.world.clearance(q) >= s.uav.inflation() - 1e-6, "{name} seed {seed} at {q:?}");
+                }
+            }
+        }
+    }
+}

@@ -167,11 +167,21 @@ pub fn finish(scn: &Scenario, mut plan: Plan, opts: &PostOptions) -> Plan {
     let path = &plan.path.points;
     let min_seg = scn.constraints.min_segment.unwrap_or(0.0);
     let wp = if path.len() >= 2 {
-        let wp = smooth::extract_waypoints_by(path, min_seg, opts.waypoint_tolerance, &clear);
+        // The entry approach leg is a waypoint leg of its own (its heading is checked).
+        let n = path.len();
+        let tail = usize::from(n > 2 && plan.source.last() == Some(&Source::Approach));
+        let extract = |tol: f64| {
+            let mut wp = smooth::extract_waypoints_by(&path[..n - tail], min_seg, tol, &clear);
+            if tail == 1 {
+                wp.push(path[n - 1]);
+            }
+            wp
+        };
+        let wp = extract(opts.waypoint_tolerance);
         // Dropping vertices of a curve makes sharper turns: keep them all when that
         // breaks a turn limit the path itself keeps.
         if opts.waypoint_tolerance > 0.0 && !turn_ok(scn, &wp) {
-            let all = smooth::extract_waypoints_by(path, min_seg, 0.0, &clear);
+            let all = extract(0.0);
             if turn_ok(scn, &all) {
                 all
             } else {
