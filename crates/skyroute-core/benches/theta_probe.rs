@@ -1,6 +1,7 @@
 //! Any-angle probe for profilers: plans a scenario file with `theta_star` (plus the
 //! shortcut pass) a fixed number of times and prints the time per plan, the phases and
-//! the expansions. `cargo bench -p skyroute-core --bench theta_probe -- FILE [reps] [res=R] [k=v ...]`.
+//! the expansions. `cargo bench -p skyroute-core --bench theta_probe -- [FILE] [reps] [res=R]
+//! [seed=N] [planner=NAME] [k=v ...]` (no file: the shipped paper-3d scenario).
 
 use skyroute_core::params::ParamValue;
 use skyroute_core::planners;
@@ -10,12 +11,17 @@ use std::time::Instant;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).filter(|a| a != "--bench").collect();
-    let file = args.first().expect("a scenario file");
-    let reps: usize = args.iter().skip(1).filter_map(|a| a.parse().ok()).next().unwrap_or(10);
-    let mut scn = Scenario::load(Path::new(file)).expect("scenario");
+    // Without a file (as `cargo bench --workspace` runs it): the shipped paper-3d scenario.
+    let default = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-3d.toml");
+    let (file, rest) = match args.first() {
+        Some(f) if !f.contains('=') && f.parse::<usize>().is_err() => (Path::new(f).to_path_buf(), &args[1..]),
+        _ => (default, &args[..]),
+    };
+    let reps: usize = rest.iter().filter_map(|a| a.parse().ok()).next().unwrap_or(10);
+    let mut scn = Scenario::load(&file).expect("scenario");
     let mut cfg = PlannerConfig::named("theta_star");
     cfg.params.insert("shortcut".into(), ParamValue::Bool(true));
-    for a in args.iter().skip(1).filter(|a| a.contains('=')) {
+    for a in rest.iter().filter(|a| a.contains('=')) {
         let (k, v) = a.split_once('=').unwrap();
         if k == "res" {
             scn.world.resolution = v.parse().unwrap();
