@@ -321,3 +321,15 @@ def test_scenario_path_lists_shipped(tmp_path: Path) -> None:
     assert skyroute.scenario_path("paper-2d").is_file()
     with pytest.raises(FileNotFoundError, match="paper-3d"):
         skyroute.scenario_path("no-such-scenario")
+
+
+def test_clearance_at_agrees_with_the_plan_and_names_bad_coordinates(
+    paper_3d: skyroute.Scenario,
+) -> None:
+    plan = skyroute.plan(paper_3d, "theta_star", shortcut=True)
+    inflation = paper_3d.uav["radius"] + paper_3d.uav["margin"]
+    # The plan's reported clearance is over its path: no vertex is nearer than that.
+    least = min(paper_3d.clearance_at(*p) for p in plan.path.tolist()) - inflation
+    assert least >= plan.stats["min_clearance_m"] - 1e-9
+    with pytest.raises(skyroute.InvalidValueError, match="z = inf"):
+        paper_3d.clearance_at(1.0, 1.0, float("inf"))
