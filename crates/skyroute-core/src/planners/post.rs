@@ -129,7 +129,7 @@ pub fn finish(scn: &Scenario, mut plan: Plan, opts: &PostOptions) -> Plan {
         if opts.shortcut {
             // The entry approach leg stays as planned (its heading is the constraint).
             let n = plan.path.points.len();
-            let tail = usize::from(n > 2 && plan.source.last() == Some(&Source::Approach));
+            let tail = approach_tail(&plan);
             let head = &plan.path.points[..n - tail];
             let keep = smooth::shortcut_indices_by(head, &clear);
             let kept: Vec<P3> = keep.iter().map(|&i| head[i]).collect();
@@ -169,7 +169,7 @@ pub fn finish(scn: &Scenario, mut plan: Plan, opts: &PostOptions) -> Plan {
     let wp = if path.len() >= 2 {
         // The entry approach leg is a waypoint leg of its own (its heading is checked).
         let n = path.len();
-        let tail = usize::from(n > 2 && plan.source.last() == Some(&Source::Approach));
+        let tail = approach_tail(&plan);
         let extract = |tol: f64| {
             let mut wp = smooth::extract_waypoints_by(&path[..n - tail], min_seg, tol, &clear);
             if tail == 1 {
@@ -231,6 +231,11 @@ pub fn min_clearance(world: &World, path: &[P3], inflation: f64) -> Option<f64> 
 }
 
 /// True when the (dense) curve turns no more than `max_turn_deg` at any vertex.
+/// 1 when the plan ends with an entry approach leg (kept as planned by every pass), else 0.
+fn approach_tail(plan: &Plan) -> usize {
+    usize::from(plan.path.points.len() > 2 && plan.source.last() == Some(&Source::Approach))
+}
+
 fn turn_ok(scn: &Scenario, curve: &[P3]) -> bool {
     match scn.constraints.max_turn_deg {
         None => true,
