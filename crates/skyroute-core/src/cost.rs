@@ -47,8 +47,16 @@ impl CostModel {
     /// Fuel of one straight segment.
     #[inline]
     pub fn segment_fuel(&self, a: P3, b: P3) -> f64 {
-        let dz = b[2] - a[2];
-        self.fuel_per_m * dist(a, b) + self.fuel_per_m_climb * dz.max(0.0) + self.fuel_per_m_descent * (-dz).max(0.0)
+        // One of the two vertical terms is zero, so this sums exactly as
+        // `per_m * length + climb term + descent term` from left to right.
+        self.fuel_per_m * dist(a, b) + self.vertical_fuel(b[2] - a[2])
+    }
+
+    /// The fuel of a height change `dz` (climb when positive, descent when negative),
+    /// without the length term: also a lower bound of any path's for that net change.
+    #[inline]
+    pub fn vertical_fuel(&self, dz: f64) -> f64 {
+        self.fuel_per_m_climb * dz.max(0.0) + self.fuel_per_m_descent * (-dz).max(0.0)
     }
 
     /// Threat exposure of one straight segment: the line integral of the summed threat
@@ -66,7 +74,7 @@ impl CostModel {
         let mut prev = world.threat_density(a);
         for i in 1..=n {
             let t = i as f64 / n as f64;
-            let p = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])];
+            let p = crate::geom::lerp(a, b, t);
             let cur = world.threat_density(p);
             sum += 0.5 * (prev + cur);
             prev = cur;

@@ -34,6 +34,25 @@ pub fn axpy(a: P3, s: f64, b: P3) -> P3 {
     [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]]
 }
 
+/// The point `a + t (b - a)`.
+#[inline]
+pub fn lerp(a: P3, b: P3, t: f64) -> P3 {
+    [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])]
+}
+
+/// The parameter `t` in `[0, 1]` of the point of the segment `a`-`b` nearest `p`
+/// (0 for a segment of length zero): that point is `lerp(a, b, t)`.
+#[inline]
+pub fn segment_param(p: P3, a: P3, b: P3) -> f64 {
+    let ab = sub(b, a);
+    let l2 = dot(ab, ab);
+    if l2 > 0.0 {
+        (dot(sub(p, a), ab) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    }
+}
+
 /// The unit vector along `a`, or `None` for a (near) zero vector.
 #[inline]
 pub fn unit(a: P3) -> Option<P3> {

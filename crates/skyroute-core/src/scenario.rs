@@ -541,6 +541,13 @@ impl Scenario {
         (lo, hi)
     }
 
+    /// True when the scenario sets an altitude band (3D, with `h_min`, `h_max` or a
+    /// terrain): the grid planners block the nodes outside it only then.
+    pub fn has_altitude_band(&self) -> bool {
+        self.world.dim == 3
+            && (self.constraints.h_min.is_some() || self.constraints.h_max.is_some() || self.world.terrain.is_some())
+    }
+
     /// True when `p` is inside the altitude band (always true in 2D).
     pub fn altitude_ok(&self, p: P3) -> bool {
         if self.world.dim != 3 {

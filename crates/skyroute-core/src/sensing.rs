@@ -85,7 +85,7 @@ fn segment_hits(world: &World, j: usize, a: P3, b: P3) -> bool {
     let mut t = 0.0;
     while t < len - floor {
         let u = t / len;
-        let p = [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1]), a[2] + u * (b[2] - a[2])];
+        let p = crate::geom::lerp(a, b, u);
         let c = s.signed_distance(p, world.dim).0;
         if c <= 0.0 {
             return true;

@@ -266,7 +266,7 @@ impl Shape {
     /// ```
     pub fn segment_clear(&self, a: P3, b: P3, inflation: f64, dim: usize) -> bool {
         let d = sub(b, a);
-        let at = |t: f64| [a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2]];
+        let at = |t: f64| crate::geom::lerp(a, b, t);
         // The value and the slope (d/dt) of f(t) = signed distance - inflation.
         let eval = |t: f64| {
             let (v, n) = self.signed_distance(at(t), dim);
@@ -438,11 +438,7 @@ mod tests {
                     let min = (0..=n)
                         .map(|i| {
                             let t = i as f64 / n as f64;
-                            s.signed_distance(
-                                [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])],
-                                dim,
-                            )
-                            .0
+                            s.signed_distance(crate::geom::lerp(a, b, t), dim).0
                         })
                         .fold(f64::INFINITY, f64::min)
                         - infl;

@@ -11,7 +11,7 @@
 //! assert_eq!(short.len(), 2);
 //! ```
 
-use crate::geom::{dist, norm, sub, P3};
+use crate::geom::{dist, lerp, norm, segment_param, sub, P3};
 use crate::world::World;
 
 /// True when the inflated UAV can fly the straight segment `a -> b` without touching an
@@ -24,7 +24,7 @@ pub fn segment_free(world: &World, a: P3, b: P3, inflation: f64) -> bool {
     let mut t = 0.0;
     loop {
         let s = if len > 0.0 { (t / len).min(1.0) } else { 1.0 };
-        let p = [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), a[2] + s * (b[2] - a[2])];
+        let p = lerp(a, b, s);
         let c = world.clearance(p) - inflation;
         if c < -1e-9 {
             return false;
@@ -103,16 +103,8 @@ pub fn tighten(path: &[P3], clear: SegmentClear, max_passes: usize) -> Vec<(usiz
                 p.remove(i);
                 continue;
             }
-            let ac = sub(c, a);
-            let l2 = ac[0] * ac[0] + ac[1] * ac[1] + ac[2] * ac[2];
-            let t = if l2 > 0.0 {
-                (((b[0] - a[0]) * ac[0] + (b[1] - a[1]) * ac[1] + (b[2] - a[2]) * ac[2]) / l2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let target = [a[0] + t * ac[0], a[1] + t * ac[1], a[2] + t * ac[2]];
-            let at =
-                |m: f64| [b[0] + m * (target[0] - b[0]), b[1] + m * (target[1] - b[1]), b[2] + m * (target[2] - b[2])];
+            let target = lerp(a, c, segment_param(b, a, c));
+            let at = |m: f64| lerp(b, target, m);
             let (mut lo, mut hi) = (0.0f64, 1.0f64);
             for _ in 0..8 {
                 let m = 0.5 * (lo + hi);
@@ -168,18 +160,13 @@ pub fn turn_angle(a: P3, b: P3, c: P3) -> f64 {
 
 /// Waypoints from a path: collinear runs merged; then the vertices the flight can do
 /// without within `tolerance` of the path (Douglas-Peucker, each merged leg verified
-/// collision-free: [`simplify`]); then legs shorter than `min_segment` merged by dropping
-/// an interior vertex wherever the merged leg stays collision-free. A leg that cannot be
-/// merged stays, and the constraint check reports it.
-pub fn extract_waypoints(world: &World, path: &[P3], min_segment: f64, tolerance: f64, inflation: f64) -> Vec<P3> {
-    extract_waypoints_by(path, min_segment, tolerance, &|a, b| segment_free(world, a, b, inflation))
-}
-
-/// [`extract_waypoints`] with the segment test `clear`.
-pub fn extract_waypoints_by(path: &[P3], min_segment: f64, tolerance: f64, clear: SegmentClear) -> Vec<P3> {
+/// collision-free by `clear`: [`simplify`]); then legs shorter than `min_segment` merged
+/// by dropping an interior vertex wherever the merged leg stays collision-free. A leg
+/// that cannot be merged stays, and the constraint check reports it.
+pub fn extract_waypoints(path: &[P3], min_segment: f64, tolerance: f64, clear: SegmentClear) -> Vec<P3> {
     let mut wp = drop_collinear(path);
     if tolerance > 0.0 {
-        wp = simplify_by(&wp, tolerance, clear);
+        wp = simplify(&wp, tolerance, clear);
     }
     if min_segment <= 0.0 {
         return wp;
@@ -216,23 +203,19 @@ pub fn extract_waypoints_by(path: &[P3], min_segment: f64, tolerance: f64, clear
 
 /// Douglas-Peucker with a collision check: the vertices of `path` to keep so that every
 /// dropped vertex lies within `tolerance` of the leg that replaces it and every leg is
-/// collision-free (a leg that is not is split at its farthest vertex, down to the
+/// collision-free by `clear` (a leg that is not is split at its farthest vertex, down to the
 /// path's own legs). The path's distance from a leg is largest at a vertex, so the
 /// simplified path stays within `tolerance` of the whole path.
 ///
 /// ```
-/// use skyroute_core::smooth::simplify;
+/// use skyroute_core::smooth::{segment_free, simplify};
 /// use skyroute_core::world::World;
 /// let w = World::empty(2, [[0.0, 10.0], [0.0, 10.0], [0.0, 0.0]], 1.0);
 /// let wiggle = [[0.0, 5.0, 0.0], [1.0, 5.2, 0.0], [2.0, 4.9, 0.0], [3.0, 5.0, 0.0], [4.0, 7.0, 0.0]];
-/// assert_eq!(simplify(&w, &wiggle, 0.25, 0.5), vec![wiggle[0], wiggle[3], wiggle[4]]);
+/// let clear = |a, b| segment_free(&w, a, b, 0.5);
+/// assert_eq!(simplify(&wiggle, 0.25, &clear), vec![wiggle[0], wiggle[3], wiggle[4]]);
 /// ```
-pub fn simplify(world: &World, path: &[P3], tolerance: f64, inflation: f64) -> Vec<P3> {
-    simplify_by(path, tolerance, &|a, b| segment_free(world, a, b, inflation))
-}
-
-/// [`simplify`] with the segment test `clear`.
-pub fn simplify_by(path: &[P3], tolerance: f64, clear: SegmentClear) -> Vec<P3> {
+pub fn simplify(path: &[P3], tolerance: f64, clear: SegmentClear) -> Vec<P3> {
     let n = path.len();
     if n <= 2 {
         return path.to_vec();
@@ -248,7 +231,7 @@ pub fn simplify_by(path: &[P3], tolerance: f64, clear: SegmentClear) -> Vec<P3> 
         }
         let (mut far, mut dmax) = (i + 1, -1.0);
         for (k, &q) in path.iter().enumerate().take(j).skip(i + 1) {
-            let d = point_segment_distance(q, path[i], path[j]);
+            let d = dist(q, lerp(path[i], path[j], segment_param(q, path[i], path[j])));
             if d > dmax {
                 (far, dmax) = (k, d);
             }
@@ -261,14 +244,6 @@ pub fn simplify_by(path: &[P3], tolerance: f64, clear: SegmentClear) -> Vec<P3> 
         stack.push((far, j));
     }
     path.iter().zip(&keep).filter(|(_, &k)| k).map(|(&p, _)| p).collect()
-}
-
-fn point_segment_distance(p: P3, a: P3, b: P3) -> f64 {
-    let ab = sub(b, a);
-    let ap = sub(p, a);
-    let l2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
-    let t = if l2 > 0.0 { ((ap[0] * ab[0] + ap[1] * ab[1] + ap[2] * ab[2]) / l2).clamp(0.0, 1.0) } else { 0.0 };
-    norm([ap[0] - t * ab[0], ap[1] - t * ab[1], ap[2] - t * ab[2]])
 }
 
 /// Evaluates a uniform cubic B-spline with control points `c` (clamped by tripling the
@@ -345,11 +320,6 @@ pub fn bspline(world: &World, wp: &[P3], inflation: f64, corner_m: f64) -> Optio
     None
 }
 
-#[inline]
-fn lerp(a: P3, b: P3, t: f64) -> P3 {
-    [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -390,7 +360,7 @@ mod tests {
     fn waypoints_merge_short_legs() {
         let w = World::empty(2, [[0.0, 30.0], [0.0, 30.0], [0.0, 0.0]], 1.0);
         let path = vec![[0.0, 0.0, 0.0], [0.3, 0.1, 0.0], [10.0, 0.0, 0.0], [10.0, 0.2, 0.0], [10.0, 10.0, 0.0]];
-        let wp = extract_waypoints(&w, &path, 1.0, 0.0, 0.5);
+        let wp = extract_waypoints(&path, 1.0, 0.0, &|a, b| segment_free(&w, a, b, 0.5));
         for l in wp.windows(2) {
             assert!(dist(l[0], l[1]) >= 1.0, "{wp:?}");
         }

@@ -394,7 +394,7 @@ impl<'a> ObstacleSet<'a> {
             }
             let (c, r) = self.balls[i];
             let r = r + self.inflation;
-            if r.is_finite() && point_segment_distance2(c, a, b, self.dim) >= r * r {
+            if r.is_finite() && self.flat_distance2(c, a, b) >= r * r {
                 return;
             }
             clear = self.shapes[i].segment_clear(a, b, self.inflation, self.dim);
@@ -411,6 +411,20 @@ impl<'a> ObstacleSet<'a> {
         crate::shapes::segment_clear_lipschitz(&f, a, f(a), b, f(b), 16)
     }
 
+    /// Squared distance from `p` to the segment `a`-`b` over the set's axes.
+    #[inline]
+    fn flat_distance2(&self, p: P3, a: P3, b: P3) -> f64 {
+        let flat = |mut q: P3| {
+            if self.dim == 2 {
+                q[2] = 0.0;
+            }
+            q
+        };
+        let (p, a, b) = (flat(p), flat(a), flat(b));
+        let v = sub(p, crate::geom::lerp(a, b, crate::geom::segment_param(p, a, b)));
+        dot(v, v)
+    }
+
     /// The clearance of the map field and the voxels alone (as [`ObstacleSet::clearance`]).
     fn other_clearance(&self, p: P3, cap: f64) -> f64 {
         let mut best = cap;
@@ -424,21 +438,6 @@ impl<'a> ObstacleSet<'a> {
         }
         best
     }
-}
-
-/// Squared distance from `p` to the segment `a`-`b` over the first `dim` axes.
-#[inline]
-fn point_segment_distance2(p: P3, a: P3, b: P3, dim: usize) -> f64 {
-    let mut ab = sub(b, a);
-    let mut ap = sub(p, a);
-    if dim == 2 {
-        ab[2] = 0.0;
-        ap[2] = 0.0;
-    }
-    let l2 = crate::geom::dot(ab, ab);
-    let t = if l2 > 0.0 { (crate::geom::dot(ap, ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
-    let v = sub(ap, scale(ab, t));
-    crate::geom::dot(v, v)
 }
 
 /// Blocked voxels of a grid as one obstacle, by exact distances in the cell-box model of

@@ -34,9 +34,7 @@ pub fn grid_inflation(world: &crate::world::World, inflation: f64, corner_cuttin
 /// Blocks the nodes outside the altitude band (3D): below `terrain + h_min`, above
 /// `h_max`. Planners never leave the band.
 pub fn block_outside_band(grid: &mut Grid, scn: &Scenario) {
-    if grid.dim != 3
-        || (scn.constraints.h_min.is_none() && scn.constraints.h_max.is_none() && scn.world.terrain.is_none())
-    {
+    if grid.dim != 3 || !scn.has_altitude_band() {
         return;
     }
     // The band depends on (x, y) only: one terrain lookup per column, and only the nodes

@@ -147,7 +147,7 @@ pub fn finish(scn: &Scenario, mut plan: Plan, opts: &PostOptions) -> Plan {
             plan.source = source;
         }
         if opts.smooth {
-            let wp = smooth::extract_waypoints(world, &plan.path.points, 0.0, 0.0, infl);
+            let wp = smooth::extract_waypoints(&plan.path.points, 0.0, 0.0, &clear);
             match smooth::bspline(world, &wp, infl, opts.smooth_corner_m) {
                 Some(curve) if turn_ok(scn, &curve) => {
                     plan.source = vec![Source::Smooth; curve.len()];
@@ -171,7 +171,7 @@ pub fn finish(scn: &Scenario, mut plan: Plan, opts: &PostOptions) -> Plan {
         let n = path.len();
         let tail = approach_tail(&plan);
         let extract = |tol: f64| {
-            let mut wp = smooth::extract_waypoints_by(&path[..n - tail], min_seg, tol, &clear);
+            let mut wp = smooth::extract_waypoints(&path[..n - tail], min_seg, tol, &clear);
             if tail == 1 {
                 wp.push(path[n - 1]);
             }

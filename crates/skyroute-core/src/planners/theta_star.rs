@@ -96,7 +96,7 @@ pub struct ThetaGraph<'a> {
     inv: [f64; 2],
     /// The last `from` of [`Graph::direct_cost`] and its point: Lazy Theta* links all
     /// successors of an expansion to the same grandparent.
-    from_cache: std::cell::Cell<(u32, P3)>,
+    from_cache: Cell<(u32, P3)>,
 }
 
 /// What a graph with exact links needs besides the certified grid.
@@ -241,7 +241,7 @@ impl<'a> ThetaGraph<'a> {
             goal_p: grid.point(goal),
             h_scale: cost.w_fuel * cost.fuel_per_m,
             inv: [1.0 / pdims[0] as f64, 1.0 / (pdims[0] * pdims[1]) as f64],
-            from_cache: std::cell::Cell::new((u32::MAX, [0.0; 3])),
+            from_cache: Cell::new((u32::MAX, [0.0; 3])),
         };
         g.goal = g.id(goal);
         g
@@ -333,18 +333,15 @@ impl<'a> ThetaGraph<'a> {
     /// The walk starts at `b`: Lazy Theta* asks whether a node's assumed parent `a` sees
     /// it, where `a` sees a neighbour of `b`, so a blocking obstacle is nearer `b`.
     pub fn line_of_sight(&self, a: u32, b: u32) -> bool {
-        let (a, b) = (b, a);
-        match self.walk(a, b) {
+        match self.walk(b, a) {
             Walk::Clear => true,
             Walk::Blocked => false,
             Walk::Unsure(t0, t1) => match self.exact {
                 Some(e) => {
-                    // Only the part through the unsure cells: the rest is proven clear.
-                    let (pa, pb) = (self.point(a), self.point(b));
-                    let at = |t: f64| {
-                        [pa[0] + t * (pb[0] - pa[0]), pa[1] + t * (pb[1] - pa[1]), pa[2] + t * (pb[2] - pa[2])]
-                    };
-                    e.segment_clear(at(t0), at(t1))
+                    // Only the part through the unsure cells (parameters of the walk from
+                    // `b` to `a`): the rest is proven clear.
+                    let (pb, pa) = (self.point(b), self.point(a));
+                    e.segment_clear(crate::geom::lerp(pb, pa, t0), crate::geom::lerp(pb, pa, t1))
                 }
                 None => false,
             },
@@ -450,10 +447,7 @@ impl Graph for ThetaGraph<'_> {
     /// triangle inequality of its edge-cost term).
     fn heuristic(&self, node: u32) -> f64 {
         let p = self.point(node);
-        let dz = self.goal_p[2] - p[2];
-        let m = &self.cost;
-        self.h_scale * dist(p, self.goal_p)
-            + m.w_fuel * (m.fuel_per_m_climb * dz.max(0.0) + m.fuel_per_m_descent * (-dz).max(0.0))
+        self.h_scale * dist(p, self.goal_p) + self.cost.w_fuel * self.cost.vertical_fuel(self.goal_p[2] - p[2])
     }
 
     fn is_goal(&self, node: u32) -> bool {
@@ -496,11 +490,10 @@ impl Graph for ThetaGraph<'_> {
             return (c < limit).then_some(c);
         }
         let (a, b) = (self.link_start(from), self.point(to));
-        let m = &self.cost;
         let dz = b[2] - a[2];
-        let fixed = m.w_fuel * (m.fuel_per_m_climb * dz.max(0.0) + m.fuel_per_m_descent * (-dz).max(0.0));
+        let fixed = self.cost.w_fuel * self.cost.vertical_fuel(dz);
         let room = limit - fixed;
-        let k = m.w_fuel * m.fuel_per_m;
+        let k = self.h_scale;
         let d2 = (b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + dz * dz;
         if room <= 0.0 || k * k * d2 >= room * room {
             return None;
@@ -565,15 +558,13 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
         return Ok(plan);
     };
     let band = |c: [usize; 3]| scn.altitude_ok(grid.point(c));
-    let has_band = scn.world.dim == 3
-        && (scn.constraints.h_min.is_some() || scn.constraints.h_max.is_some() || scn.world.terrain.is_some());
     let mut margins = vec![0u32; if plain.is_some() { ThetaGraph::node_count(&grid) } else { 0 }];
     let graph = match &plain {
         Some(p) => {
             let links = ExactLinks {
                 plain: p,
                 obstacles: &obstacles,
-                in_band: if has_band { Some(&band) } else { None },
+                in_band: if scn.has_altitude_band() { Some(&band) } else { None },
                 margins: Cell::from_mut(&mut margins[..]).as_slice_of_cells(),
             };
             ThetaGraph::exact(&grid, links, &scn.world, scn.cost, g)
