@@ -177,6 +177,41 @@ def test_a_body_that_trickles_in_is_a_408_on_the_total_time(server):
     assert time.perf_counter() - t0 < 5.0
 
 
+def test_a_head_that_trickles_in_is_a_408_on_the_total_time(server):
+    # One byte of the request head every 0.1 s: each read is well within the per-read
+    # wait, but the head as a whole is not within read_timeout_s (0.5 s here).
+    host, port = server.server_address[:2]
+    head = b"GET /api/health HTTP/1.1\r\nHost: x\r\nX-Slow: " + b"a" * 40 + b"\r\n\r\n"
+    with socket.create_connection((host, port), timeout=10) as s:
+        t0 = time.perf_counter()
+        for byte in head:
+            try:
+                s.sendall(bytes([byte]))
+            except OSError:
+                break
+            time.sleep(0.1)
+            if time.perf_counter() - t0 > 3.0:
+                break
+        s.settimeout(5)
+        answer = b""
+        try:
+            while chunk := s.recv(65536):
+                answer += chunk
+        except OSError:
+            pass
+    assert answer.startswith(b"HTTP/1.0 408"), answer[:80]
+    assert b"request head did not arrive" in answer
+    assert time.perf_counter() - t0 < 5.0
+
+
+def test_an_idle_connection_is_closed_without_an_answer(server):
+    host, port = server.server_address[:2]
+    with socket.create_connection((host, port), timeout=5) as s:
+        t0 = time.perf_counter()
+        assert s.recv(100) == b""  # closed after read_timeout_s, nothing sent
+        assert time.perf_counter() - t0 < 3.0
+
+
 def test_an_http_version_the_server_does_not_speak_is_a_400(server):
     assert raw_exchange(server, b"GET / HTTP/2.0\r\n\r\n").startswith(b"HTTP/1.0 400")
 

@@ -89,6 +89,10 @@ def make_request(i: int) -> tuple[str, bytes, float]:
     elif kind == "slow_body":
         data = _post(b'{"world": ', length=200)
         stall = READ_TIMEOUT_S * 2
+    elif kind == "slow_head":
+        # A request head that stops half-way: the head's total time runs out (408).
+        data = b"GET /api/health HTTP/1.1\r\nHost: x\r\nX-Slow: aaaa"
+        stall = READ_TIMEOUT_S * 2
     elif kind == "wrong_ctype":
         data = _post(json.dumps(_scenario(rng)).encode(), rng.choice(["text/plain", "a/b"]))
     elif kind == "no_length":
@@ -119,7 +123,8 @@ def make_request(i: int) -> tuple[str, bytes, float]:
 KINDS = (
     ["plan"] * 6
     + ["plan_toml", "bad_json", "bad_json", "bad_scenario", "names_file", "huge_grid"]
-    + ["oversized", "slow_body", "wrong_ctype", "no_length", "wrong_method", "traversal"]
+    + ["oversized", "slow_body", "slow_head", "wrong_ctype", "no_length", "wrong_method"]
+    + ["traversal"]
     + ["garbage", "get", "get"]
 )
 
@@ -219,6 +224,7 @@ EXPECTED = {
     "huge_grid": {413},
     "oversized": {413},
     "slow_body": {408},
+    "slow_head": {408},
     "wrong_ctype": {415},
     "no_length": {411},
     "wrong_method": {405},

@@ -5,7 +5,9 @@
 //! counts; exits non-zero on an overrun.
 //!
 //! `cargo bench -p skyroute-core --bench termination` (release build). Options after
-//! `--`: `--reps N` (default 2), `--scale S` (default 1.0), `--slack-ms MS` (default 2).
+//! `--`: `--reps N` (default 2), `--scale S` (default 1.0), `--slack-ms MS` (default 2),
+//! `--world NAME` and `--planner NAME` (run only that world or planner, to profile one
+//! case).
 //!
 //! SLACK: an absolute allowance for the scheduler. A run is one thread on a machine whose
 //! other cores are busy; a time slice of a Linux CFS scheduler under load is a few
@@ -44,7 +46,15 @@ fn load_average() -> String {
         .unwrap_or_else(|| "?".into())
 }
 
+/// The value of a string option, if given.
+fn arg_str(name: &str) -> Option<String> {
+    let args: Vec<String> = std::env::args().collect();
+    args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned()
+}
+
 fn main() {
+    let only_world = arg_str("--world");
+    let only_planner = arg_str("--planner");
     let reps = arg("--reps", 2.0) as usize;
     let scale = arg("--scale", 1.0);
     let slack = arg("--slack-ms", 2.0) * 1e-3;
@@ -54,10 +64,16 @@ fn main() {
     let mut statuses = std::collections::BTreeMap::<String, usize>::new();
     let mut slowest: Vec<(f64, String)> = Vec::new();
     for &name in hard_worlds::WORLDS {
+        if only_world.as_deref().is_some_and(|w| w != name) {
+            continue;
+        }
         let t = Instant::now();
         let base = hard_worlds::world(name, scale);
         println!("{name}: {} obstacles, loaded in {:.2} s", base.world.obstacles.len(), t.elapsed().as_secs_f64());
         for &(planner, sensor) in hard_worlds::PLANNERS {
+            if only_planner.as_deref().is_some_and(|p| p != planner) {
+                continue;
+            }
             let mut scn = base.clone();
             scn.uav.sensor_range = sensor;
             for &d in &deadlines {

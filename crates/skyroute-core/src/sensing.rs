@@ -72,8 +72,11 @@ impl KnownShapes {
     pub fn sense_until(&mut self, world: &World, p: P3, range: f64, deadline: &Deadline) -> Result<Vec<usize>, Stop> {
         let dim = world.dim;
         let mut ticker = deadline.ticker(256);
-        let d: Vec<(usize, f64)> =
-            self.near(world, p, range).into_iter().map(|i| (i, world.obstacles[i].signed_distance(p, dim).0)).collect();
+        let d: Vec<(usize, f64)> = self
+            .near(world, p, range, deadline)?
+            .into_iter()
+            .map(|i| (i, world.obstacles[i].signed_distance(p, dim).0))
+            .collect();
         let mut new = Vec::new();
         for &(i, di) in &d {
             ticker.tick("sensing")?;
@@ -103,11 +106,11 @@ impl KnownShapes {
 
     /// The indices, ascending, of the world's shapes whose bounding box is within
     /// `reach` of `p` (the index is built on the first call, for this world).
-    fn near(&mut self, world: &World, p: P3, reach: f64) -> Vec<usize> {
+    fn near(&mut self, world: &World, p: P3, reach: f64, deadline: &Deadline) -> Result<Vec<usize>, Stop> {
         if self.index.as_ref().is_none_or(|x| x.len() != world.obstacles.len()) {
-            self.index = Some(ShapeIndex::new(&world.obstacles, world.dim));
+            self.index = Some(ShapeIndex::new_until(&world.obstacles, world.dim, deadline)?);
         }
-        self.index.as_ref().map(|x| x.near(p, reach)).unwrap_or_default()
+        Ok(self.index.as_ref().map(|x| x.near(p, reach)).unwrap_or_default())
     }
 }
 
@@ -126,7 +129,7 @@ impl KnownShapes {
     pub fn sense_move(&mut self, world: &World, p: P3, q: P3, range: f64, inflation: f64) -> Vec<usize> {
         let dim = world.dim;
         let mut first: Option<(f64, usize)> = None;
-        for i in self.near(world, p, range) {
+        for i in self.near(world, p, range, &Deadline::never()).unwrap_or_default() {
             let s = &world.obstacles[i];
             if s.signed_distance(p, dim).0 > range || s.segment_clear(p, q, inflation, dim) {
                 continue;

@@ -70,7 +70,11 @@ struct Buckets {
 }
 
 impl Buckets {
-    fn build(boxes: &[(P3, P3)]) -> Option<Self> {
+    /// The bucket grid of `boxes`, stopping at `deadline` (checked every 1,024 boxes in
+    /// each pass: 20,000 shapes take milliseconds, a 10 ms deadline's whole slack).
+    fn build_until(boxes: &[(P3, P3)], deadline: &Deadline) -> Result<Option<Self>, Stop> {
+        const STAGE: &str = "building the obstacle index";
+        let mut ticker = deadline.ticker(1024);
         let mut lo = [f64::INFINITY; 2];
         let mut hi = [f64::NEG_INFINITY; 2];
         for (a, b) in boxes {
@@ -80,7 +84,7 @@ impl Buckets {
             }
         }
         if !(lo[0].is_finite() && lo[1].is_finite() && hi[0].is_finite() && hi[1].is_finite()) {
-            return None;
+            return Ok(None);
         }
         let ext = [(hi[0] - lo[0]).max(1e-6), (hi[1] - lo[1]).max(1e-6)];
         // About one shape per cell; at most 1024 cells a side.
@@ -103,6 +107,7 @@ impl Buckets {
             };
             let mut entries = 0usize;
             for (a, b) in boxes {
+                ticker.tick(STAGE)?;
                 entries = entries.saturating_add(span(a[0], b[0], 0).saturating_mul(span(a[1], b[1], 1)));
                 if entries > limit {
                     break;
@@ -116,9 +121,10 @@ impl Buckets {
         let n = dims(cell);
         let mut b = Buckets { origin: lo, cell, n, cells: vec![Vec::new(); n[0] * n[1]] };
         for (i, (lo, hi)) in boxes.iter().enumerate() {
+            ticker.tick(STAGE)?;
             b.insert(i, *lo, *hi);
         }
-        Some(b)
+        Ok(Some(b))
     }
 
     #[inline]
@@ -191,9 +197,16 @@ pub struct ShapeIndex {
 impl ShapeIndex {
     /// The index of `shapes` in a world of `dim` axes.
     pub fn new(shapes: &[Shape], dim: usize) -> Self {
+        Self::new_until(shapes, dim, &Deadline::never()).expect("no deadline, no stop")
+    }
+
+    /// As [`ShapeIndex::new`], stopping at `deadline` (the first sensing of a world of
+    /// many shapes builds it, inside the run's deadline).
+    pub fn new_until(shapes: &[Shape], dim: usize, deadline: &Deadline) -> Result<Self, Stop> {
         let boxes: Vec<(P3, P3)> = shapes.iter().map(Shape::aabb).collect();
-        let buckets = if boxes.len() >= 32 { Buckets::build(&boxes) } else { None };
-        ShapeIndex { dim, boxes, buckets }
+        deadline.check("building the obstacle index")?;
+        let buckets = if boxes.len() >= 32 { Buckets::build_until(&boxes, deadline)? } else { None };
+        Ok(ShapeIndex { dim, boxes, buckets })
     }
 
     /// How many shapes it holds.
@@ -269,9 +282,8 @@ impl<'a> ObstacleSet<'a> {
             ticker.tick(stage)?;
             s.push(&world.obstacles[i]);
         }
-        limits.deadline.check(stage)?;
         if s.len() >= 32 {
-            s.build_index();
+            s.build_index_until(&limits.deadline)?;
         }
         limits.deadline.check(stage)?;
         if let Some(m) = &world.map {
@@ -298,9 +310,8 @@ impl<'a> ObstacleSet<'a> {
             ticker.tick(stage)?;
             s.push(&world.obstacles[i]);
         }
-        deadline.check(stage)?;
         if s.len() >= 32 {
-            s.build_index();
+            s.build_index_until(deadline)?;
         }
         deadline.check(stage)?;
         if let Some(m) = &world.map {
@@ -373,7 +384,14 @@ impl<'a> ObstacleSet<'a> {
     /// Builds (or rebuilds) the bucket grid over the shapes known now; later
     /// [`ObstacleSet::push`]es keep it up to date.
     pub fn build_index(&mut self) {
-        self.buckets = Buckets::build(&self.boxes);
+        self.build_index_until(&Deadline::never()).expect("no deadline, no stop");
+    }
+
+    /// As [`ObstacleSet::build_index`], stopping at `deadline` (the index is then left
+    /// as it was).
+    pub fn build_index_until(&mut self, deadline: &Deadline) -> Result<(), Stop> {
+        self.buckets = Buckets::build_until(&self.boxes, deadline)?;
+        Ok(())
     }
 
     /// Calls `f` with (a superset of) the shapes whose box is within `reach` of `p`.

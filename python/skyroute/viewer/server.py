@@ -19,11 +19,13 @@ reads it, and files are served only from the viewer's own folder and the operato
 Every client error is a 4xx with ``{"error": message}``: a body that is not JSON or a
 scenario that does not validate (the message names the field), 400; a method the server
 does not have, 405; no ``Content-Length``, 411; a body over ``max_body`` bytes, 413; a
-content type other than JSON, 415; a body that does not arrive within ``read_timeout_s``,
-408. Every request plans under a deadline (the scenario's own ``planner.deadline_s``,
-capped at the server's ``deadline_s``), and a scenario whose grid would exceed
-``max_cells`` cells is refused. Requests are served on threads; the core releases the GIL
-while it plans, and at most ``workers`` plans run at once (others wait, then get a 503).
+content type other than JSON, 415; a request head (request line and headers) or a body
+that does not arrive within ``read_timeout_s`` in all, 408 (a total time, so a client that
+trickles a byte at a time cannot hold a thread). Every request plans under a deadline (the
+scenario's own ``planner.deadline_s``, capped at the server's ``deadline_s``), and a
+scenario whose grid would exceed ``max_cells`` cells is refused. Requests are served on
+threads; the core releases the GIL while it plans, and at most ``workers`` plans run at
+once (others wait, then get a 503).
 The server binds 127.0.0.1 unless told otherwise.
 
 >>> srv = make_server(port=0)
@@ -34,6 +36,7 @@ The server binds 127.0.0.1 unless told otherwise.
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import mimetypes
@@ -301,16 +304,74 @@ class _BodyTimeout(Exception):
     pass
 
 
+class _DeadlineReader(io.RawIOBase):
+    """The connection's bytes, each read waiting at most until the handler's current
+    deadline (``Handler.io_deadline``: one total time for the request head, another for
+    the body), so no sequence of slow reads outlasts it. A timeout while a request head
+    has begun arriving marks the handler, which then answers 408."""
+
+    def __init__(self, handler: Handler) -> None:
+        super().__init__()
+        self._h = handler
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, b: Any) -> int:
+        h = self._h
+        left = h.io_deadline - time.monotonic()
+        try:
+            if left <= 0:
+                raise TimeoutError("read_timeout_s passed")
+            h.connection.settimeout(left)
+            n = h.connection.recv_into(b)
+        except TimeoutError:
+            if h.reading_head and h.head_bytes > 0:
+                h.head_timed_out = True
+            raise
+        if h.reading_head:
+            h.head_bytes += n
+        return n
+
+
 class Handler(BaseHTTPRequestHandler):
     server: ViewerServer
     server_version = "skyroute"
     sys_version = ""
 
     def setup(self) -> None:
-        # Seconds one read of the request line or a header may wait (the body has a total
-        # deadline of its own, see _read_body).
+        # Every read goes through _DeadlineReader: the request head has read_timeout_s in
+        # all (handle_one_request), the body as much again (_read_body).
         super().setup()
-        self.connection.settimeout(self.server.read_timeout_s)
+        self.io_deadline = time.monotonic() + self.server.read_timeout_s
+        self.reading_head = True
+        self.head_bytes = 0
+        self.head_timed_out = False
+        self.rfile = io.BufferedReader(_DeadlineReader(self), io.DEFAULT_BUFFER_SIZE)
+
+    def handle_one_request(self) -> None:
+        self.io_deadline = time.monotonic() + self.server.read_timeout_s
+        self.reading_head, self.head_bytes, self.head_timed_out = True, 0, False
+        super().handle_one_request()
+        if self.head_timed_out:
+            # The standard library drops a connection whose head timed out; a client that
+            # had begun a request gets its answer (an idle keep-alive one is just closed).
+            self.close_connection = True
+            self.request_version = "HTTP/1.0"
+            self.requestline = getattr(self, "requestline", "")
+            self.command = getattr(self, "command", None) or "GET"
+            try:
+                self._error(
+                    408,
+                    f"the request head did not arrive within {self.server.read_timeout_s} s",
+                )
+            except OSError:
+                pass  # the client has gone
+
+    def parse_request(self) -> bool:
+        ok = super().parse_request()
+        self.reading_head = False  # the head is read (or refused): what follows is body
+        return ok
 
     def log_message(self, format: str, *args: Any) -> None:  # noqa: A002
         if not self.server.quiet:
@@ -463,22 +524,16 @@ class Handler(BaseHTTPRequestHandler):
     def _read_body(self, n: int) -> bytes | None:
         """Reads ``n`` bytes within ``read_timeout_s`` in all (a slow body is a 408);
         None when the client closes first."""
-        deadline = time.monotonic() + self.server.read_timeout_s
+        self.io_deadline = time.monotonic() + self.server.read_timeout_s
         buf = bytearray()
         try:
             while len(buf) < n:
-                left = deadline - time.monotonic()
-                if left <= 0:
-                    raise _BodyTimeout
-                self.connection.settimeout(left)
                 chunk = self.rfile.read1(min(n - len(buf), 1 << 16))
                 if not chunk:
                     return None
                 buf += chunk
         except TimeoutError:
             raise _BodyTimeout from None
-        finally:
-            self.connection.settimeout(self.server.read_timeout_s)
         return bytes(buf)
 
 
