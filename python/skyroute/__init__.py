@@ -14,7 +14,7 @@ True
 from __future__ import annotations
 
 from skyroute._core import __version__
-from skyroute.api import PLANNERS, plan, scenario_path
+from skyroute.api import PLANNERS, plan, planner_params, scenario_path
 from skyroute.errors import (
     EndpointError,
     FileError,
@@ -63,5 +63,6 @@ __all__ = [
     "load_scenario",
     "loads_scenario",
     "plan",
+    "planner_params",
     "scenario_path",
 ]

@@ -10,6 +10,7 @@ import numpy.typing as npt
 __version__: str
 PLANNERS: list[str]
 DEFAULT_PLANNER: str
+PLANNER_PARAMS_JSON: str
 
 class Scenario:
     @staticmethod

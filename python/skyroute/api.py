@@ -2,19 +2,50 @@
 
 from __future__ import annotations
 
+import copy
 import errno
+import json
 from pathlib import Path
 from typing import Any
 
 from skyroute import _core
-from skyroute.errors import FileError
+from skyroute.errors import FileError, UnknownPlannerError
 from skyroute.plan import Plan
 from skyroute.scenario import Scenario, load_scenario
 
-__all__ = ["PLANNERS", "plan", "scenario_path"]
+__all__ = ["PLANNERS", "plan", "planner_params", "scenario_path"]
 
 #: The planner names :func:`plan`, scenario files and the CLI accept.
 PLANNERS: tuple[str, ...] = tuple(_core.PLANNERS)
+
+_DECLARED: dict[str, Any] = json.loads(_core.PLANNER_PARAMS_JSON)
+
+
+def planner_params(name: str | None = None) -> dict[str, Any]:
+    """The parameters the planners declare (the core's declarations, which validate
+    every value): ``{"planners": [{"name", "groups": [{"group", "note", "params"}]}]}``,
+    or, given a planner's ``name``, that planner's ``{"name", "groups"}``. Each parameter
+    has ``name``, ``aliases`` (older names that still read), ``type``, ``default``,
+    ``allowed``, ``unit`` and ``doc``.
+
+    >>> import skyroute
+    >>> own = skyroute.planner_params("apf_classic")["groups"][0]["params"]
+    >>> [(p["name"], p["default"]) for p in own]
+    [('k', '1'), ('eta', '20'), ('d_star_m', '10')]
+    >>> own[2]["aliases"], own[2]["allowed"]
+    (['d_star'], '> 0')
+
+    An unknown name raises :class:`skyroute.UnknownPlannerError`.
+    """
+    if name is None:
+        return copy.deepcopy(_DECLARED)
+    for p in _DECLARED["planners"]:
+        if p["name"] == name:
+            return copy.deepcopy(p)
+    raise UnknownPlannerError(
+        f"unknown planner {name!r} (known: {', '.join(PLANNERS)})", field="planner", value=str(name)
+    )
+
 
 _SCENARIOS = Path(__file__).resolve().parent / "scenarios"
 

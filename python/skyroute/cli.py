@@ -359,8 +359,25 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 
 def _cmd_planners(args: argparse.Namespace) -> int:
-    for name in skyroute.PLANNERS:
-        print(name)
+    if args.name is not None and args.name not in skyroute.PLANNERS:
+        raise skyroute.UnknownPlannerError(
+            f"unknown planner {args.name!r} (known: {', '.join(skyroute.PLANNERS)})",
+            field="planner",
+            value=args.name,
+        )
+    if args.json:
+        doc = skyroute.planner_params(args.name)
+        _Pipe.write(json.dumps(doc, indent=2) + "\n")
+        return 0
+    if args.name is None:
+        for name in skyroute.PLANNERS:
+            _Pipe.write(name + "\n")
+        return 0
+    for group in skyroute.planner_params(args.name)["groups"]:
+        _Pipe.write(f"# {group['group']}: {group['note']}\n")
+        for p in group["params"]:
+            alias = f" (alias {', '.join(p['aliases'])})" if p["aliases"] else ""
+            _Pipe.write(f"  {p['name']}{alias} = {p['default']}  [{p['allowed']}]  {p['doc']}\n")
     return 0
 
 
@@ -446,7 +463,14 @@ def build_parser() -> argparse.ArgumentParser:
     _add_verbosity(d)
     d.set_defaults(func=_cmd_demo)
 
-    ls = sub.add_parser("planners", help="list the planners", description="List the planners.")
+    ls = sub.add_parser(
+        "planners",
+        help="list the planners and their parameters",
+        description="List the planners; with NAME, its parameters (name, default, allowed "
+        "values, doc); --json: the declarations as JSON (every planner's, or NAME's).",
+    )
+    ls.add_argument("name", nargs="?", metavar="NAME", help="a planner: list its parameters")
+    ls.add_argument("--json", action="store_true", help="print the declarations as JSON")
     ls.set_defaults(func=_cmd_planners)
 
     from skyroute.bench import study

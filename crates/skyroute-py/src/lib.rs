@@ -256,6 +256,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("PLANNERS", skyroute_core::planners::PLANNERS.to_vec())?;
     m.add("DEFAULT_PLANNER", skyroute_core::scenario::DEFAULT_PLANNER)?;
+    m.add("PLANNER_PARAMS_JSON", skyroute_core::planners::declared::declared_json().to_string())?;
     m.add_class::<PyScenario>()?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(plan_json, m)?)?;

@@ -40,7 +40,7 @@
 use super::{apf3d_planes, apf_classic, apf_improved};
 use crate::error::{Error, Result};
 use crate::geom::{add, dist, dot, norm, scale, sub, unit, P3};
-use crate::params::ParamReader;
+use crate::params::{ParamKind, ParamReader, ParamSpec, Range};
 use crate::plan::{Event, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
 use crate::termination::{Limits, Stop};
@@ -99,18 +99,18 @@ pub fn threat_force(threats: &[Threat], p: P3, g: P3, attraction: f64, gain: f64
 /// The parameters of section 0 and 4 shared by every APF planner.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Common {
-    /// `step` (m): the length `l` of one step. Default 0.5 m = half the default grid
+    /// `step_m`: the length `l` of one step. Default 0.5 m = half the default grid
     /// resolution and half the default UAV inflation, so one step can never jump across
     /// the 1 m clearance band and the path is smooth at the paper's 120 m scale.
     pub step: f64,
-    /// `goal_tol` (m): success radius. Default `step` (spec section 1). Must be
-    /// `>= step / 2`: a fixed-length step can otherwise hop over the goal for ever.
+    /// `goal_tol_m`: success radius. Default `step_m` (spec section 1). Must be
+    /// `>= step_m / 2`: a fixed-length step can otherwise hop over the goal for ever.
     pub goal_tol: f64,
-    /// `rho0` (m): influence distance. Default 5 m: a few steps of warning before a
+    /// `rho0_m`: influence distance. Default 5 m: a few steps of warning before a
     /// 1 m-inflated obstacle, and less than the smallest gap of the paper's random
     /// circles at which repulsion from both sides would close a corridor.
     pub rho0: f64,
-    /// `rho_min` (m): clamp of the clearance, keeps the forces finite. Default 1e-3 m
+    /// `rho_min_m`: clamp of the clearance, keeps the forces finite. Default 1e-3 m
     /// (spec section 0).
     pub rho_min: f64,
     /// `threat_gain`: gain of [`threat_force`], in units of the attraction. Default 0.5:
@@ -122,24 +122,117 @@ pub struct Common {
     pub trap: TrapParams,
 }
 
+/// `step_m`: the length `l` of one step.
+pub const STEP: ParamSpec = ParamSpec {
+    name: "step_m",
+    aliases: &["step"],
+    kind: ParamKind::number(0.5, Range::POSITIVE),
+    unit: "m",
+    doc: "step length; half the default resolution and inflation, so a step never jumps the 1 m clearance band",
+};
+/// `goal_tol_m`: the success radius.
+pub const GOAL_TOL: ParamSpec = ParamSpec {
+    name: "goal_tol_m",
+    aliases: &["goal_tol"],
+    kind: ParamKind::number_by("step_m", Range::POSITIVE),
+    unit: "m",
+    doc: "success radius (must be >= step_m / 2)",
+};
+/// `rho0_m`: the influence distance.
+pub const RHO0: ParamSpec = ParamSpec {
+    name: "rho0_m",
+    aliases: &["rho0"],
+    kind: ParamKind::number(5.0, Range::POSITIVE),
+    unit: "m",
+    doc: "influence distance of an obstacle",
+};
+/// `rho_min_m`: the clamp of the clearance.
+pub const RHO_MIN: ParamSpec = ParamSpec {
+    name: "rho_min_m",
+    aliases: &["rho_min"],
+    kind: ParamKind::number(1e-3, Range::POSITIVE),
+    unit: "m",
+    doc: "clamp of the clearance, keeps the forces finite (below rho0_m)",
+};
+/// `threat_gain`: the threat repulsion, in units of the attraction.
+pub const THREAT_GAIN: ParamSpec = ParamSpec {
+    name: "threat_gain",
+    aliases: &[],
+    kind: ParamKind::number(0.5, Range::NON_NEGATIVE),
+    unit: "",
+    doc: "threat repulsion in units of the attraction (a threat alone never traps; 0 ignores threats)",
+};
+/// `trap_n`: the window of the trap criteria.
+pub const TRAP_N: ParamSpec = ParamSpec {
+    name: "trap_n",
+    aliases: &[],
+    kind: ParamKind::Integer { default: 20, min: 1 },
+    unit: "steps",
+    doc: "the window N of the trap criteria C1, C2 and C4 (apf.md section 4)",
+};
+/// `trap_delta_m`: C1's displacement threshold.
+pub const TRAP_DELTA: ParamSpec = ParamSpec {
+    name: "trap_delta_m",
+    aliases: &["trap_delta"],
+    kind: ParamKind::number_by("2 * step_m", Range::NON_NEGATIVE),
+    unit: "m",
+    doc: "C1: trapped when the UAV moved less than this over N steps",
+};
+/// `trap_eps_g_m`: C2's progress threshold.
+pub const TRAP_EPS_G: ParamSpec = ParamSpec {
+    name: "trap_eps_g_m",
+    aliases: &["trap_eps_g"],
+    kind: ParamKind::number_by("0.5 * step_m", Range::ANY),
+    unit: "m",
+    doc: "C2: trapped when the goal distance shrank by less than this over N steps",
+};
+/// `trap_eps_f`: C3's force threshold.
+pub const TRAP_EPS_F: ParamSpec = ParamSpec {
+    name: "trap_eps_f",
+    aliases: &[],
+    kind: ParamKind::number(1e-3, Range::NON_NEGATIVE),
+    unit: "",
+    doc: "C3: trapped when |F| < trap_eps_f * |F_att|",
+};
+/// `osc_cos`: C4's reversal test.
+pub const OSC_COS: ParamSpec = ParamSpec {
+    name: "osc_cos",
+    aliases: &[],
+    kind: ParamKind::number(-0.5, Range::closed(-1.0, 1.0)),
+    unit: "",
+    doc: "C4: a step whose heading has cos < osc_cos with the previous one is a reversal",
+};
+/// `osc_frac`: C4's share of reversals.
+pub const OSC_FRAC: ParamSpec = ParamSpec {
+    name: "osc_frac",
+    aliases: &[],
+    kind: ParamKind::number(0.5, Range::closed(0.0, 1.0)),
+    unit: "",
+    doc: "C4: trapped when at least this share of the last N steps are reversals",
+};
+
+/// The parameters every APF model reads ([`Common`], [`TrapParams`]).
+pub const COMMON_PARAMS: &[ParamSpec] =
+    &[STEP, GOAL_TOL, RHO0, RHO_MIN, THREAT_GAIN, TRAP_N, TRAP_DELTA, TRAP_EPS_G, TRAP_EPS_F, OSC_COS, OSC_FRAC];
+
 impl Common {
     /// Reads the shared parameters; `max_steps` is the C5 budget.
     pub fn read(r: &mut ParamReader, max_steps: u64) -> Result<Common> {
-        let step = r.positive("step", 0.5)?;
-        let goal_tol = r.positive("goal_tol", step)?;
+        let step = r.number(&STEP)?;
+        let goal_tol = r.number_or(&GOAL_TOL, step)?;
         if goal_tol < 0.5 * step {
             return Err(Error::param(
-                "goal_tol",
+                r.given_name(&GOAL_TOL),
                 goal_tol,
-                format!("must be >= step / 2 = {} (a step of fixed length cannot otherwise converge)", 0.5 * step),
+                format!("must be >= step_m / 2 = {} (a step of fixed length cannot otherwise converge)", 0.5 * step),
             ));
         }
-        let rho0 = r.positive("rho0", 5.0)?;
-        let rho_min = r.positive("rho_min", 1e-3)?;
+        let rho0 = r.number(&RHO0)?;
+        let rho_min = r.number(&RHO_MIN)?;
         if rho_min >= rho0 {
-            return Err(Error::param("rho_min", rho_min, format!("must be below rho0 = {rho0}")));
+            return Err(Error::param(r.given_name(&RHO_MIN), rho_min, format!("must be below rho0_m = {rho0}")));
         }
-        let threat_gain = r.non_negative("threat_gain", 0.5)?;
+        let threat_gain = r.number(&THREAT_GAIN)?;
         let trap = TrapParams::read(r, step, max_steps)?;
         Ok(Common { step, goal_tol, rho0, rho_min, threat_gain, trap })
     }
@@ -150,9 +243,9 @@ impl Common {
 pub struct TrapParams {
     /// `trap_n`: the window `N` of C1, C2 and C4, in steps. Default 20 (spec).
     pub n: usize,
-    /// `trap_delta` (m): C1 fires when `|p_k - p_(k-N)| < delta`. Default `2 * step`.
+    /// `trap_delta_m`: C1 fires when `|p_k - p_(k-N)| < delta`. Default `2 * step`.
     pub delta: f64,
-    /// `trap_eps_g` (m): C2 fires when the goal distance shrank by less than this over
+    /// `trap_eps_g_m`: C2 fires when the goal distance shrank by less than this over
     /// `N` steps. Default `0.5 * step`.
     pub eps_g: f64,
     /// `trap_eps_f`: C3 fires when `|F| < eps_f * |F_att|`. Default 1e-3.
@@ -170,12 +263,12 @@ pub struct TrapParams {
 impl TrapParams {
     fn read(r: &mut ParamReader, step: f64, max_steps: u64) -> Result<TrapParams> {
         Ok(TrapParams {
-            n: r.int("trap_n", 20, 1)? as usize,
-            delta: r.non_negative("trap_delta", 2.0 * step)?,
-            eps_g: r.float("trap_eps_g", 0.5 * step)?,
-            eps_f: r.non_negative("trap_eps_f", 1e-3)?,
-            osc_cos: r.in_range("osc_cos", -0.5, -1.0, 1.0)?,
-            osc_frac: r.in_range("osc_frac", 0.5, 0.0, 1.0)?,
+            n: usize::try_from(r.integer(&TRAP_N)?).unwrap_or(usize::MAX),
+            delta: r.number_or(&TRAP_DELTA, 2.0 * step)?,
+            eps_g: r.number_or(&TRAP_EPS_G, 0.5 * step)?,
+            eps_f: r.number(&TRAP_EPS_F)?,
+            osc_cos: r.number(&OSC_COS)?,
+            osc_frac: r.number(&OSC_FRAC)?,
             max_steps,
         })
     }

@@ -38,9 +38,9 @@
 
 use super::apf::{threat_force, Common, Direction, ObstacleSet};
 use super::apf_improved::GeCui;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::geom::{add, dot, norm, sub, unit, P3};
-use crate::params::ParamReader;
+use crate::params::{ParamKind, ParamReader, ParamSpec, Range};
 use crate::plan::Plan;
 use crate::scenario::{PlannerConfig, Scenario};
 use crate::threat::Threat;
@@ -66,17 +66,51 @@ pub struct PlanesParams {
     pub gecui: GeCui,
 }
 
+/// The plane-decomposed model's gains and climb limit (beside
+/// [`super::apf_improved::GECUI_PARAMS`] and [`super::apf::COMMON_PARAMS`]).
+pub const PARAMS: [ParamSpec; 5] = [
+    ParamSpec {
+        name: "k1",
+        aliases: &[],
+        kind: ParamKind::number(1.0, Range::POSITIVE),
+        unit: "",
+        doc: "attraction gain in the horizontal plane",
+    },
+    ParamSpec {
+        name: "k2",
+        aliases: &[],
+        kind: ParamKind::number(1.0, Range::POSITIVE),
+        unit: "",
+        doc: "attraction gain in the vertical plane",
+    },
+    ParamSpec {
+        name: "eta1",
+        aliases: &[],
+        kind: ParamKind::number(0.1, Range::POSITIVE),
+        unit: "",
+        doc: "repulsion gain in the horizontal plane",
+    },
+    ParamSpec {
+        name: "eta2",
+        aliases: &[],
+        kind: ParamKind::number(0.1, Range::POSITIVE),
+        unit: "",
+        doc: "repulsion gain in the vertical plane",
+    },
+    ParamSpec {
+        name: "gamma_max_deg",
+        aliases: &[],
+        kind: ParamKind::number(45.0, Range::left_open(0.0, 90.0)),
+        unit: "deg",
+        doc: "the largest climb or descent angle",
+    },
+];
+
 impl PlanesParams {
     /// Reads `k1`, `k2`, `eta1`, `eta2`, `gamma_max_deg` and the Ge-Cui shape.
     pub fn read(r: &mut ParamReader, c: &Common) -> Result<Self> {
-        let k1 = r.positive("k1", 1.0)?;
-        let k2 = r.positive("k2", 1.0)?;
-        let eta1 = r.positive("eta1", 0.1)?;
-        let eta2 = r.positive("eta2", 0.1)?;
-        let gamma_max_deg = r.positive("gamma_max_deg", 45.0)?;
-        if gamma_max_deg > 90.0 {
-            return Err(Error::param("gamma_max_deg", gamma_max_deg, "must be in (0, 90]"));
-        }
+        let [k1, k2, eta1, eta2, gamma_max_deg] = PARAMS.map(|spec| r.number(&spec));
+        let (k1, k2, eta1, eta2, gamma_max_deg) = (k1?, k2?, eta1?, eta2?, gamma_max_deg?);
         let gecui = GeCui::read(r, c)?;
         Ok(PlanesParams { k1, k2, eta1, eta2, gamma_max_deg, gecui })
     }

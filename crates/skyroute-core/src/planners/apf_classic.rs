@@ -31,7 +31,7 @@
 use super::apf::{threat_force, Common, Direction, ObstacleSet};
 use crate::error::Result;
 use crate::geom::{add, norm, scale, sub, unit, P3};
-use crate::params::ParamReader;
+use crate::params::{ParamKind, ParamReader, ParamSpec, Range};
 use crate::plan::Plan;
 use crate::scenario::{PlannerConfig, Scenario};
 use crate::threat::Threat;
@@ -47,21 +47,42 @@ pub struct ClassicParams {
     /// `rho0 = 5` (at 0.5 m it is 14 times stronger), so the UAV turns away a few steps
     /// before the inflated surface yet passes gaps of a few metres.
     pub eta: f64,
-    /// `d_star` (m): beyond it the attraction is conic (constant magnitude `k d_star`),
+    /// `d_star_m`: beyond it the attraction is conic (constant magnitude `k d_star`),
     /// so the balance with the repulsion is the same all over the 120 m map instead of
     /// 100 times weaker at the start than near the goal. Default 10 m; a value above the
     /// map's diagonal gives Khatib's purely quadratic attraction.
     pub d_star: f64,
 }
 
+/// The classic model's own parameters (beside [`super::apf::COMMON_PARAMS`]).
+pub const PARAMS: &[ParamSpec] = &[
+    ParamSpec {
+        name: "k",
+        aliases: &[],
+        kind: ParamKind::number(1.0, Range::POSITIVE),
+        unit: "",
+        doc: "attraction gain",
+    },
+    ParamSpec {
+        name: "eta",
+        aliases: &[],
+        kind: ParamKind::number(20.0, Range::POSITIVE),
+        unit: "",
+        doc: "repulsion gain: the repulsion equals the capped pull at about 1 m clearance",
+    },
+    ParamSpec {
+        name: "d_star_m",
+        aliases: &["d_star"],
+        kind: ParamKind::number(10.0, Range::POSITIVE),
+        unit: "m",
+        doc: "beyond it the attraction is conic (constant magnitude k * d_star_m)",
+    },
+];
+
 impl ClassicParams {
-    /// Reads `k`, `eta`, `d_star`.
+    /// Reads `k`, `eta`, `d_star_m`.
     pub fn read(r: &mut ParamReader, _c: &Common) -> Result<Self> {
-        Ok(ClassicParams {
-            k: r.positive("k", 1.0)?,
-            eta: r.positive("eta", 20.0)?,
-            d_star: r.positive("d_star", 10.0)?,
-        })
+        Ok(ClassicParams { k: r.number(&PARAMS[0])?, eta: r.number(&PARAMS[1])?, d_star: r.number(&PARAMS[2])? })
     }
 
     /// The attractive force at `p`.

@@ -47,7 +47,7 @@
 use super::apf::{threat_force, Common, Direction, ObstacleSet, Sample};
 use crate::error::{Error, Result};
 use crate::geom::{add, dot, norm, scale, sub, unit, P3};
-use crate::params::ParamReader;
+use crate::params::{Fallback, ParamKind, ParamReader, ParamSpec, Range};
 use crate::plan::Plan;
 use crate::scenario::{PlannerConfig, Scenario};
 use crate::threat::Threat;
@@ -81,17 +81,79 @@ pub struct GeCui {
     pub rule: DirectionRule,
 }
 
+/// The Ge-Cui repulsion's parameters (`apf_improved` and `apf3d_planes` read them).
+pub const GECUI_PARAMS: [ParamSpec; 5] = [
+    ParamSpec {
+        name: "n",
+        aliases: &[],
+        kind: ParamKind::number(2.0, Range::NON_NEGATIVE),
+        unit: "",
+        doc: "exponent of rho_g (the paper's R_a = rho_g^2)",
+    },
+    ParamSpec {
+        name: "rho_near_m",
+        aliases: &["rho_near"],
+        kind: ParamKind::number_by("rho0_m / 2", Range::POSITIVE),
+        unit: "m",
+        doc: "near/far split of the obstacles (at most rho0_m)",
+    },
+    ParamSpec {
+        name: "n_near",
+        aliases: &[],
+        kind: ParamKind::number_by("n", Range::NON_NEGATIVE),
+        unit: "",
+        doc: "exponent of rho_g for near obstacles",
+    },
+    ParamSpec {
+        name: "kappa",
+        aliases: &[],
+        kind: ParamKind::number(0.5, Range::closed(0.0, 1.0)),
+        unit: "",
+        doc: "weight of the tangential term (0: plain Ge-Cui)",
+    },
+    ParamSpec {
+        name: "direction_rule",
+        aliases: &[],
+        kind: ParamKind::Word { default: Fallback::Value("tangent"), options: &["tangent", "x_axis"] },
+        unit: "",
+        doc: "the tangent's side: `tangent` (toward the goal) or `x_axis` (the paper's literal rule)",
+    },
+];
+
+/// The improved model's gains (beside [`GECUI_PARAMS`] and [`super::apf::COMMON_PARAMS`]).
+pub const PARAMS: &[ParamSpec] = &[
+    ParamSpec {
+        name: "k",
+        aliases: &[],
+        kind: ParamKind::number(1.0, Range::POSITIVE),
+        unit: "",
+        doc: "attraction gain",
+    },
+    ParamSpec {
+        name: "eta",
+        aliases: &[],
+        kind: ParamKind::number(0.1, Range::POSITIVE),
+        unit: "",
+        doc: "repulsion gain (the balance point inside rho_near_m at 20-100 m from the goal)",
+    },
+];
+
 impl GeCui {
-    /// Reads `n`, `rho_near`, `n_near`, `kappa`, `direction_rule`.
+    /// Reads `n`, `rho_near_m`, `n_near`, `kappa`, `direction_rule`.
     pub fn read(r: &mut ParamReader, c: &Common) -> Result<Self> {
-        let n = r.non_negative("n", 2.0)?;
-        let rho_near = r.positive("rho_near", 0.5 * c.rho0)?;
+        let [n_spec, rho_near_spec, n_near_spec, kappa_spec, rule_spec] = GECUI_PARAMS;
+        let n = r.number(&n_spec)?;
+        let rho_near = r.number_or(&rho_near_spec, 0.5 * c.rho0)?;
         if rho_near > c.rho0 {
-            return Err(Error::param("rho_near", rho_near, format!("must not exceed rho0 = {}", c.rho0)));
+            return Err(Error::param(
+                r.given_name(&rho_near_spec),
+                rho_near,
+                format!("must not exceed rho0_m = {}", c.rho0),
+            ));
         }
-        let n_near = r.non_negative("n_near", n)?;
-        let kappa = r.in_range("kappa", 0.5, 0.0, 1.0)?;
-        let rule = match r.choice("direction_rule", "tangent", &["tangent", "x_axis"])?.as_str() {
+        let n_near = r.number_or(&n_near_spec, n)?;
+        let kappa = r.number(&kappa_spec)?;
+        let rule = match r.word(&rule_spec)?.as_str() {
             "x_axis" => DirectionRule::XAxis,
             _ => DirectionRule::Tangent,
         };
@@ -164,8 +226,8 @@ pub struct ImprovedParams {
 impl ImprovedParams {
     /// Reads `k`, `eta` and the Ge-Cui shape.
     pub fn read(r: &mut ParamReader, c: &Common) -> Result<Self> {
-        let k = r.positive("k", 1.0)?;
-        let eta = r.positive("eta", 0.1)?;
+        let k = r.number(&PARAMS[0])?;
+        let eta = r.number(&PARAMS[1])?;
         let gecui = GeCui::read(r, c)?;
         Ok(ImprovedParams { k, eta, gecui })
     }

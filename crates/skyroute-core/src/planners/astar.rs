@@ -11,13 +11,8 @@
 //! octile heuristic scaled by the least fuel per metre (admissible). The path is the node
 //! chain with the exact start and goal added at its ends.
 //!
-//! Parameters (`[planner.params]`):
-//!
-//! | name | default | meaning |
-//! |---|---|---|
-//! | `heuristic_weight` | 1.0 | `f = g + w h`, `w >= 1`; above 1 trades optimality for speed |
-//! | `corner_cutting` | false | allow a diagonal move past a blocked corner (MovingAI: false) |
-//! | `allow_diagonal` | true | false: axis moves only (4- / 6-connected) |
+//! Parameters (`[planner.params]`): declared once, in [`PARAMS`] (the shared grid-search
+//! set and `allow_diagonal`), which validates them; `docs/planners/astar.md` lists them.
 //!
 //! Budgets: `planner.max_expansions` and `planner.deadline_s` end the search with status
 //! `timeout` and the partial path to the expanded node nearest the goal. No path at this
@@ -47,7 +42,7 @@ use super::gridplan::{block_outside_band_until, connect_node, grid_inflation, pl
 use crate::cost_edges::MissionCost;
 use crate::error::Result;
 use crate::geom::{polyline_length, P3};
-use crate::params::{ParamReader, CORNER_CUTTING, HEURISTIC_WEIGHT};
+use crate::params::{ParamKind, ParamReader, ParamSpec, CORNER_CUTTING, HEURISTIC_WEIGHT};
 use crate::plan::{Event, EventKind, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
 use crate::search::{GridMap, GridSearch, GridSearchOptions, SearchStatus};
@@ -64,6 +59,18 @@ pub struct AstarParams {
     pub allow_diagonal: bool,
 }
 
+/// `allow_diagonal`: diagonal moves (false: 4-/6-connected).
+pub const ALLOW_DIAGONAL: ParamSpec = ParamSpec {
+    name: "allow_diagonal",
+    aliases: &[],
+    kind: ParamKind::Flag { default: true },
+    unit: "",
+    doc: "allow diagonal moves (false: 4-/6-connected)",
+};
+
+/// A*'s parameters: the shared grid-search set and [`ALLOW_DIAGONAL`].
+pub const PARAMS: &[ParamSpec] = &[HEURISTIC_WEIGHT, CORNER_CUTTING, ALLOW_DIAGONAL];
+
 impl Default for AstarParams {
     fn default() -> Self {
         AstarParams { heuristic_weight: 1.0, corner_cutting: false, allow_diagonal: true }
@@ -73,11 +80,10 @@ impl Default for AstarParams {
 impl AstarParams {
     /// Reads the parameters of `cfg` (unknown names are errors).
     pub fn from_config(cfg: &PlannerConfig) -> Result<Self> {
-        let d = AstarParams::default();
         let mut r = ParamReader::new(&cfg.params);
-        let heuristic_weight = r.declared_float(&HEURISTIC_WEIGHT)?;
-        let corner_cutting = r.declared_bool(&CORNER_CUTTING)?;
-        let allow_diagonal = r.boolean("allow_diagonal", d.allow_diagonal)?;
+        let heuristic_weight = r.number(&HEURISTIC_WEIGHT)?;
+        let corner_cutting = r.flag(&CORNER_CUTTING)?;
+        let allow_diagonal = r.flag(&ALLOW_DIAGONAL)?;
         r.finish()?;
         Ok(AstarParams { heuristic_weight, corner_cutting, allow_diagonal })
     }

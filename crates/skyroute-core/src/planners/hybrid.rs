@@ -47,14 +47,8 @@
 //! updated in place after that).
 //!
 //! Parameters: those of the APF model flown (see `apf_improved` / `apf3d_planes`), plus
-//!
-//! | name | default | meaning |
-//! |---|---|---|
-//! | `apf` | `apf_improved` (2D), `apf3d_planes` (3D) | the field flown; `apf_classic` also works |
-//! | `max_escapes` | 3 | escapes before following A* to the goal (>= 0; 0 = A* at the first trap) |
-//! | `d_exit` | `rho0 + step` | the exit distance `D_exit` (m) |
-//! | `heuristic_weight` | 1.0 | A*'s heuristic weight (>= 1) |
-//! | `corner_cutting` | false | A*'s corner rule |
+//! the hybrid's own, declared in [`PARAMS`] (`apf`, `max_escapes`, `d_exit_m` and the shared
+//! grid-search set); `docs/planners/hybrid.md` lists them.
 //!
 //! Budgets: `planner.max_steps` bounds the APF steps (C5, status `timeout`), and also the
 //! A* nodes followed; `planner.max_expansions` each A* search; `planner.deadline_s` the
@@ -88,7 +82,7 @@ use crate::cost_edges::MissionCost;
 use crate::error::{Error, Result};
 use crate::geom::{dist, dot, sub, P3};
 use crate::grid::Grid;
-use crate::params::{ParamReader, Params, CORNER_CUTTING, HEURISTIC_WEIGHT};
+use crate::params::{select, Fallback, ParamKind, ParamReader, ParamSpec, Range, CORNER_CUTTING, HEURISTIC_WEIGHT};
 use crate::plan::{Event, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
 use crate::search::{GridMap, GridSearch, GridSearchOptions, SearchStatus};
@@ -107,26 +101,51 @@ pub struct HybridParams {
     pub corner_cutting: bool,
 }
 
-const OWN: &[&str] = &["apf", "max_escapes", "d_exit", "heuristic_weight", "corner_cutting"];
+/// `apf`: the field flown.
+pub const APF: ParamSpec = ParamSpec {
+    name: "apf",
+    aliases: &[],
+    kind: ParamKind::Word {
+        default: Fallback::Rule("apf_improved (2D), apf3d_planes (3D)"),
+        options: &["apf_classic", "apf_improved", "apf3d_planes"],
+    },
+    unit: "",
+    doc: "the field flown (its own parameters apply too)",
+};
+/// `max_escapes`: A* escapes before A* is followed to the goal.
+pub const MAX_ESCAPES: ParamSpec = ParamSpec {
+    name: "max_escapes",
+    aliases: &[],
+    kind: ParamKind::Integer { default: 3, min: 0 },
+    unit: "",
+    doc: "escapes before A*'s path is followed to the goal",
+};
+/// `d_exit_m`: how far an escape follows A* past the trap.
+pub const D_EXIT: ParamSpec = ParamSpec {
+    name: "d_exit_m",
+    aliases: &["d_exit"],
+    kind: ParamKind::number_by("rho0_m + step_m", Range::POSITIVE),
+    unit: "m",
+    doc: "exit distance: an escape follows A* until this far from the trap",
+};
+
+/// The hybrid's own parameters (the APF model it flies reads the rest).
+pub const PARAMS: &[ParamSpec] = &[APF, MAX_ESCAPES, D_EXIT, HEURISTIC_WEIGHT, CORNER_CUTTING];
 
 impl HybridParams {
     /// Splits `cfg` into the hybrid's parameters and the APF model's configuration.
     pub fn split(scn: &Scenario, cfg: &PlannerConfig) -> Result<(HybridParams, PlannerConfig)> {
-        let mine: Params =
-            cfg.params.iter().filter(|(k, _)| OWN.contains(&k.as_str())).map(|(k, v)| (k.clone(), v.clone())).collect();
+        let mine = select(&cfg.params, PARAMS);
         let mut r = ParamReader::new(&mine);
         let default_apf = if scn.world.dim == 3 { "apf3d_planes" } else { "apf_improved" };
-        let apf = r.choice("apf", default_apf, &["apf_classic", "apf_improved", "apf3d_planes"])?;
-        let max_escapes = r.int("max_escapes", 3, 0)? as u64;
-        let d_exit = match mine.get("d_exit") {
-            Some(_) => Some(r.positive("d_exit", 1.0)?),
-            None => None,
-        };
-        let heuristic_weight = r.declared_float(&HEURISTIC_WEIGHT)?;
-        let corner_cutting = r.declared_bool(&CORNER_CUTTING)?;
+        let apf = r.word_or(&APF, default_apf)?;
+        let max_escapes = u64::try_from(r.integer(&MAX_ESCAPES)?).unwrap_or(0);
+        let d_exit = r.number_opt(&D_EXIT)?;
+        let heuristic_weight = r.number(&HEURISTIC_WEIGHT)?;
+        let corner_cutting = r.flag(&CORNER_CUTTING)?;
         r.finish()?;
         let mut rest = cfg.clone();
-        rest.params.retain(|k, _| !OWN.contains(&k.as_str()));
+        rest.params.retain(|k, _| !crate::params::declares(PARAMS, k));
         Ok((HybridParams { apf, max_escapes, d_exit, heuristic_weight, corner_cutting }, rest))
     }
 }

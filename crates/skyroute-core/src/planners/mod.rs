@@ -28,6 +28,7 @@ pub mod apf_classic;
 #[allow(missing_docs)] // reworked on the `exact` branch; documented after that merge
 pub mod apf_improved;
 pub mod astar;
+pub mod declared;
 pub mod field;
 pub mod gridplan;
 #[allow(missing_docs)] // reworked on the `exact` branch; documented after that merge

@@ -23,7 +23,7 @@
 use crate::constraints::{self, heading_vector, DEFAULT_ENTRY_LENGTH_M};
 use crate::error::Result;
 use crate::geom::P3;
-use crate::params::{ParamReader, Params};
+use crate::params::{declares, select, ParamKind, ParamReader, ParamSpec, Range};
 use crate::plan::{Event, Plan, Source, Status};
 use crate::scenario::{validate_point, PlannerConfig, Scenario};
 use crate::smooth;
@@ -54,25 +54,51 @@ pub const DEFAULT_WAYPOINT_TOLERANCE_M: f64 = 0.5;
 /// The most passes of continuous shortcutting ([`smooth::tighten`]).
 const TIGHTEN_PASSES: usize = 8;
 
-const NAMES: &[&str] = &["shortcut", "smooth", "smooth_corner_m", "waypoint_tolerance"];
+/// The post-processing options every planner takes ([`PostOptions`]).
+pub const PARAMS: &[ParamSpec] = &[
+    ParamSpec {
+        name: "shortcut",
+        aliases: &[],
+        kind: ParamKind::Flag { default: false },
+        unit: "",
+        doc: "line-of-sight shortcut and continuous tightening of the path, every segment verified",
+    },
+    ParamSpec {
+        name: "smooth",
+        aliases: &[],
+        kind: ParamKind::Flag { default: false },
+        unit: "",
+        doc: "curvature-continuous B-spline smoothing, kept only when verified",
+    },
+    ParamSpec {
+        name: "smooth_corner_m",
+        aliases: &[],
+        kind: ParamKind::number(2.0, Range::POSITIVE),
+        unit: "m",
+        doc: "start distance of the spline's corner control points from each corner (halved until verified)",
+    },
+    ParamSpec {
+        name: "waypoint_tolerance_m",
+        aliases: &["waypoint_tolerance"],
+        kind: ParamKind::number(DEFAULT_WAYPOINT_TOLERANCE_M, Range::NON_NEGATIVE),
+        unit: "m",
+        doc: "how far the waypoints may leave the planned path (0 keeps every vertex but collinear ones)",
+    },
+];
 
 /// Splits the post-processing options off the planner parameters.
 pub fn split_options(cfg: &PlannerConfig) -> Result<(PlannerConfig, PostOptions)> {
-    let mine: Params =
-        cfg.params.iter().filter(|(k, _)| NAMES.contains(&k.as_str())).map(|(k, v)| (k.clone(), v.clone())).collect();
+    let mine = select(&cfg.params, PARAMS);
     let mut r = ParamReader::new(&mine);
     let opts = PostOptions {
-        shortcut: r.boolean("shortcut", false)?,
-        smooth: r.boolean("smooth", false)?,
-        smooth_corner_m: r.positive("smooth_corner_m", 2.0)?,
-        waypoint_tolerance: r.float("waypoint_tolerance", DEFAULT_WAYPOINT_TOLERANCE_M)?,
+        shortcut: r.flag(&PARAMS[0])?,
+        smooth: r.flag(&PARAMS[1])?,
+        smooth_corner_m: r.number(&PARAMS[2])?,
+        waypoint_tolerance: r.number(&PARAMS[3])?,
     };
-    if opts.waypoint_tolerance.is_nan() || opts.waypoint_tolerance < 0.0 {
-        return Err(crate::error::Error::param("waypoint_tolerance", opts.waypoint_tolerance, "must be >= 0 (metres)"));
-    }
     r.finish()?;
     let mut rest = cfg.clone();
-    rest.params.retain(|k, _| !NAMES.contains(&k.as_str()));
+    rest.params.retain(|k, _| !declares(PARAMS, k));
     Ok((rest, opts))
 }
 

@@ -53,7 +53,7 @@ use crate::cost::CostModel;
 use crate::error::Result;
 use crate::geom::{dist, polyline_length, P3};
 use crate::grid::Grid;
-use crate::params::{ParamReader, HEURISTIC_WEIGHT};
+use crate::params::{ParamKind, ParamReader, ParamSpec, HEURISTIC_WEIGHT};
 use crate::plan::{Event, EventKind, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
 use crate::search::{AStar, Graph, Lattice, SearchLimits, SearchStatus};
@@ -492,6 +492,19 @@ impl Graph for ThetaGraph<'_> {
     }
 }
 
+/// `exact_links`: links verified by the exact segment test on nodes at the plain
+/// inflation (false: every link on the certified grid).
+pub const EXACT_LINKS: ParamSpec = ParamSpec {
+    name: "exact_links",
+    aliases: &[],
+    kind: ParamKind::Flag { default: true },
+    unit: "",
+    doc: "analytic worlds: nodes at the plain inflation, every link verified exactly (false: the certified grid only)",
+};
+
+/// Theta*'s parameters.
+pub const PARAMS: &[ParamSpec] = &[HEURISTIC_WEIGHT, EXACT_LINKS];
+
 /// Plans `scn` with Theta*.
 pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
     super::finish_stop("theta_star", scn, cfg, plan_within(scn, cfg, &cfg.limits()?))
@@ -501,8 +514,8 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
 /// included; the memory budget the grids.
 pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Result<Plan, Stop> {
     let mut r = ParamReader::new(&cfg.params);
-    let heuristic_weight = r.declared_float(&HEURISTIC_WEIGHT)?;
-    let exact_links = r.boolean("exact_links", true)?;
+    let heuristic_weight = r.number(&HEURISTIC_WEIGHT)?;
+    let exact_links = r.flag(&EXACT_LINKS)?;
     r.finish()?;
     let deadline = limits.deadline;
     let inflation = scn.uav.inflation();
