@@ -27,21 +27,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent / "crates" / "skyroute-core" / "src"
 
-#: Cycles tolerated for now, as sets of node names, with the reason.
-EXEMPT: dict[frozenset[str], str] = {
-    # apf.rs holds the shared stepping machinery and dispatches to the three APF
-    # planners, which call back into it. The collision checker is leaving apf.rs for a
-    # base `validity` module on another branch; splitting the stepper from the dispatch
-    # comes after that merge (issue #12, item 1).
-    frozenset(
-        {
-            "planners::apf",
-            "planners::apf_classic",
-            "planners::apf_improved",
-            "planners::apf3d_planes",
-        }
-    ): ("planners::apf <-> apf_* : the APF stepper split waits for the validity module"),
-}
+#: Cycles tolerated for now, as sets of node names, with the reason (none today: the APF
+#: stepper knows no model since `planners::apf_model` took the dispatch by name).
+EXEMPT: dict[frozenset[str], str] = {}
 
 _COMMENT = re.compile(r"//.*$", re.M)
 _BLOCK = re.compile(r"/\*.*?\*/", re.S)

@@ -6,7 +6,8 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use skyroute_core::grid::Grid;
-use skyroute_core::planners::apf::{ApfStepper, ObstacleSet};
+use skyroute_core::planners::apf::ObstacleSet;
+use skyroute_core::planners::apf_model;
 use skyroute_core::planners::{self, apf3d_planes, apf_improved};
 use skyroute_core::scenario::{PlannerConfig, Scenario};
 use std::hint::black_box;
@@ -39,7 +40,7 @@ fn load(name: &str) -> Scenario {
 
 /// Times one step from the start of `scn` (each sample from a fresh clone of the state).
 fn bench_step(c: &mut Criterion, group: &str, id: &str, scn: &Scenario, planner: &str) {
-    let st = ApfStepper::from_config(scn, &PlannerConfig::named(planner)).unwrap();
+    let st = apf_model::stepper(scn, &PlannerConfig::named(planner)).unwrap();
     let obs = ObstacleSet::from_world(&scn.world, scn.uav.inflation()).unwrap();
     let mut g = c.benchmark_group(group);
     g.throughput(Throughput::Elements(1));

@@ -14,7 +14,7 @@ use skyroute_core::planners::apf::{
 };
 use skyroute_core::planners::apf_classic::ClassicParams;
 use skyroute_core::planners::apf_improved::{DirectionRule, GeCui};
-use skyroute_core::planners::{self, apf3d_planes::PlanesParams};
+use skyroute_core::planners::{self, apf3d_planes::PlanesParams, apf_model};
 use skyroute_core::scenario::{PlannerConfig, Scenario};
 use skyroute_core::shapes::Shape;
 use std::sync::Arc;
@@ -382,7 +382,7 @@ fn stepper_flies_on_the_known_subset_and_resumes_after_a_trap() {
         start = [5, 20]
         goal = [35, 20]
     "#);
-    let fly = |st: &mut ApfStepper, known: &ObstacleSet| -> (Vec<P3>, StepOutcome) {
+    let fly = |st: &mut ApfStepper<apf_model::Model>, known: &ObstacleSet| -> (Vec<P3>, StepOutcome) {
         let mut path = vec![st.position()];
         loop {
             match st.step(known, &[]) {
@@ -394,12 +394,12 @@ fn stepper_flies_on_the_known_subset_and_resumes_after_a_trap() {
     let truth = ObstacleSet::from_world(&s.world, s.uav.inflation()).unwrap();
     // Nothing sensed: the field flies straight through the (unknown) obstacle; detecting
     // that is the caller's job against the true world.
-    let mut st = ApfStepper::from_config(&s, &PlannerConfig::named("apf_improved")).unwrap();
+    let mut st = apf_model::stepper(&s, &PlannerConfig::named("apf_improved")).unwrap();
     let (path, out) = fly(&mut st, &ObstacleSet::empty(2, s.uav.inflation()));
     assert_eq!(out, StepOutcome::Reached { goal: s.goal });
     assert!(path_min_clearance(&truth, &path) < 0.0);
     // The classic field traps in front of it; the stepper keeps answering the trap...
-    let mut st = ApfStepper::from_config(&s, &PlannerConfig::named("apf_classic")).unwrap();
+    let mut st = apf_model::stepper(&s, &PlannerConfig::named("apf_classic")).unwrap();
     let (path, out) = fly(&mut st, &truth);
     let StepOutcome::Trapped { at, .. } = out else { panic!("{out:?}") };
     assert_eq!(st.step(&truth, &[]), out);

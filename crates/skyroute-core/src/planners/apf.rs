@@ -3,14 +3,16 @@
 //! detector (C1..C5), the stepping state [`ApfStepper`] and the plan loop.
 //!
 //! The three force models live in their own modules ([`super::apf_classic`],
-//! [`super::apf_improved`], [`super::apf3d_planes`]); this module only needs a
-//! [`Model`] that turns "where am I, what is near" into a step direction.
+//! [`super::apf_improved`], [`super::apf3d_planes`]), which stand on this one; it only
+//! needs a [`ForceModel`] that turns "where am I, what is near" into a step direction.
+//! [`super::apf_model`], above the models, picks one by name (the hybrid flies any).
 //!
 //! The stepping API is public so that the hybrid planner can fly APF, stop at a trap,
 //! run A*, and resume, and so that it can hand in only the obstacles sensed so far:
 //!
 //! ```
-//! use skyroute_core::planners::apf::{ApfStepper, ObstacleSet, StepOutcome};
+//! use skyroute_core::planners::apf::{ObstacleSet, StepOutcome};
+//! use skyroute_core::planners::apf_model;
 //! use skyroute_core::scenario::{PlannerConfig, Scenario};
 //! let scn = Scenario::from_toml_str(r#"
 //!     [world]
@@ -24,7 +26,7 @@
 //!     goal = [28, 28]
 //! "#, None).unwrap();
 //! let cfg = PlannerConfig::named("apf_improved");
-//! let mut apf = ApfStepper::from_config(&scn, &cfg).unwrap();
+//! let mut apf = apf_model::stepper(&scn, &cfg).unwrap();
 //! // Known obstacles: none yet (an unknown environment); add what the sensor sees.
 //! let mut known = ObstacleSet::empty(scn.world.dim, scn.uav.inflation());
 //! known.push(&scn.world.obstacles[0]);
@@ -37,7 +39,6 @@
 //! assert!(matches!(outcome, StepOutcome::Reached { .. }));
 //! ```
 
-use super::{apf3d_planes, apf_classic, apf_improved};
 use crate::error::{Error, Result};
 use crate::geom::{add, dist, dot, norm, scale, sub, unit, P3};
 use crate::params::{ParamKind, ParamReader, ParamSpec, Range};
@@ -423,32 +424,22 @@ pub struct Direction {
     pub attraction: f64,
 }
 
-/// Which force law drives the steps.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Model {
-    Classic(apf_classic::ClassicParams),
-    Improved(apf_improved::ImprovedParams),
-    Planes(apf3d_planes::PlanesParams),
+/// A force law: what turns "where am I, what is near" into a step direction. The three
+/// models implement it (`ClassicParams`, `ImprovedParams`, `PlanesParams`), and
+/// [`super::apf_model::Model`] for any of them chosen by name.
+pub trait ForceModel {
+    /// The planner name of the model.
+    fn name(&self) -> &'static str;
+    /// The step direction at `p` towards `goal`.
+    fn direction(&self, c: &Common, p: P3, goal: P3, obs: &ObstacleSet, threats: &[Threat]) -> Direction;
 }
 
-impl Model {
-    /// The planner name of the model.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Model::Classic(_) => "apf_classic",
-            Model::Improved(_) => "apf_improved",
-            Model::Planes(_) => "apf3d_planes",
-        }
-    }
-
-    /// The step direction at `p` towards `goal`.
-    pub fn direction(&self, c: &Common, p: P3, goal: P3, obs: &ObstacleSet, threats: &[Threat]) -> Direction {
-        match self {
-            Model::Classic(m) => m.direction(c, p, goal, obs, threats),
-            Model::Improved(m) => m.direction(c, p, goal, obs, threats),
-            Model::Planes(m) => m.direction(c, p, goal, obs, threats),
-        }
-    }
+/// The shared parameters of `cfg` ([`Common`]) with the C5 budget `cfg.max_steps`
+/// (default [`default_max_steps`]), read from `r` (the model then reads its own).
+pub fn read_common(scn: &Scenario, cfg: &PlannerConfig, r: &mut ParamReader) -> Result<Common> {
+    let mut common = Common::read(r, 0)?;
+    common.trap.max_steps = cfg.max_steps.unwrap_or_else(|| default_max_steps(scn, common.step));
+    Ok(common)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -466,11 +457,15 @@ pub enum StepOutcome {
     Trapped { criterion: Criterion, at: P3 },
 }
 
-/// The state of one potential-field flight: position, step count and trap detector.
+/// The state of one potential-field flight under the force law `M`: position, step
+/// count and trap detector.
 #[derive(Debug, Clone)]
-pub struct ApfStepper {
-    pub model: Model,
+pub struct ApfStepper<M> {
+    /// The force law.
+    pub model: M,
+    /// The shared parameters.
     pub common: Common,
+    /// The goal.
     pub goal: P3,
     pos: P3,
     steps: u64,
@@ -482,32 +477,16 @@ pub struct ApfStepper {
     done: Option<StepOutcome>,
 }
 
-impl ApfStepper {
+impl<M: ForceModel> ApfStepper<M> {
     /// A stepper from `start` to `goal` inside the box `[lo, hi]`.
-    pub fn new(model: Model, common: Common, dim: usize, start: P3, goal: P3, lo: P3, hi: P3) -> Self {
+    pub fn new(model: M, common: Common, dim: usize, start: P3, goal: P3, lo: P3, hi: P3) -> Self {
         let detector = TrapDetector::new(common.trap, start, dist(start, goal));
         ApfStepper { model, common, goal, pos: start, steps: 0, detector, dim, lo, hi, done: None }
     }
 
-    /// The stepper of the planner `cfg.name` (`apf_classic`, `apf_improved`,
-    /// `apf3d_planes`) for `scn`, with its parameters read (unknown names rejected).
-    pub fn from_config(scn: &Scenario, cfg: &PlannerConfig) -> Result<Self> {
-        Self::from_config_as(scn, cfg, &cfg.name)
-    }
-
-    /// As [`ApfStepper::from_config`], for the planner `name` whatever `cfg.name` says
-    /// (the hybrid reads its APF parameters this way).
-    pub fn from_config_as(scn: &Scenario, cfg: &PlannerConfig, name: &str) -> Result<Self> {
-        let mut r = ParamReader::new(&cfg.params);
-        let mut common = Common::read(&mut r, 0)?;
-        common.trap.max_steps = cfg.max_steps.unwrap_or_else(|| default_max_steps(scn, common.step));
-        let model = match name {
-            "apf_classic" => Model::Classic(apf_classic::ClassicParams::read(&mut r, &common)?),
-            "apf_improved" => Model::Improved(apf_improved::ImprovedParams::read(&mut r, &common)?),
-            "apf3d_planes" => Model::Planes(apf3d_planes::PlanesParams::read(&mut r, &common)?),
-            other => return Err(Error::UnknownPlanner { name: other.into(), known: super::PLANNERS.join(", ") }),
-        };
-        r.finish()?;
+    /// A stepper for `scn`'s flight, from its start to its goal, inside its bounds and
+    /// its flat altitude band.
+    pub fn in_scenario(model: M, common: Common, scn: &Scenario) -> Self {
         let w = &scn.world;
         let mut lo = [w.bounds[0][0], w.bounds[1][0], w.bounds[2][0]];
         let mut hi = [w.bounds[0][1], w.bounds[1][1], w.bounds[2][1]];
@@ -520,7 +499,7 @@ impl ApfStepper {
             lo[2] = ground.max(lo[2]);
             hi[2] = scn.constraints.h_max.unwrap_or(hi[2]).min(hi[2]);
         }
-        Ok(Self::new(model, common, w.dim, scn.start, scn.goal, lo, hi))
+        Self::new(model, common, w.dim, scn.start, scn.goal, lo, hi)
     }
 
     /// The current position.
@@ -644,16 +623,10 @@ impl ApfStepper {
 // ---------------------------------------------------------------------------------------
 // The plan loop shared by the three planners.
 
-/// Plans `scn` with the APF planner `name`: flies the stepper until the goal, a trap
-/// (status `local_minimum`, with an event naming the criterion) or the deadline
-/// (`timeout`).
-pub fn run(scn: &Scenario, cfg: &PlannerConfig, name: &str) -> Result<Plan> {
-    super::finish_stop(name, scn, cfg, run_within(scn, cfg, name, &cfg.limits()?))
-}
-
-/// As [`run`], within `limits` (the deadline of the whole run, the memory budget).
-pub fn run_within(scn: &Scenario, cfg: &PlannerConfig, name: &str, limits: &Limits) -> Result<Plan, Stop> {
-    let mut st = ApfStepper::from_config_as(scn, cfg, name)?;
+/// Flies `st` over `scn` until the goal, a trap (status `local_minimum`, with an event
+/// naming the criterion) or the deadline of `limits` (`timeout`): the plan of each APF
+/// planner.
+pub fn fly_within<M: ForceModel>(scn: &Scenario, mut st: ApfStepper<M>, limits: &Limits) -> Result<Plan, Stop> {
     let obs = ObstacleSet::from_world_within(&scn.world, scn.uav.inflation(), limits)?;
     let deadline = limits.deadline;
     let threats = &scn.world.threats;

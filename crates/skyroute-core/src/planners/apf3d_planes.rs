@@ -36,13 +36,14 @@
 //! assert_eq!(plan.status, Status::Exact);
 //! ```
 
-use super::apf::{threat_force, Common, Direction, ObstacleSet};
+use super::apf::{fly_within, read_common, threat_force, ApfStepper, Common, Direction, ForceModel, ObstacleSet};
 use super::apf_improved::GeCui;
 use crate::error::Result;
 use crate::geom::{add, dot, norm, sub, unit, P3};
 use crate::params::{ParamKind, ParamReader, ParamSpec, Range};
 use crate::plan::Plan;
 use crate::scenario::{PlannerConfig, Scenario};
+use crate::termination::{Limits, Stop};
 use crate::threat::Threat;
 
 /// Parameters of the plane-decomposed 3D APF.
@@ -146,7 +147,27 @@ impl PlanesParams {
     }
 }
 
+impl ForceModel for PlanesParams {
+    fn name(&self) -> &'static str {
+        "apf3d_planes"
+    }
+
+    #[inline]
+    fn direction(&self, c: &Common, p: P3, goal: P3, obs: &ObstacleSet, threats: &[Threat]) -> Direction {
+        PlanesParams::direction(self, c, p, goal, obs, threats)
+    }
+}
+
 /// Plans `scn` with the plane-decomposed 3D APF.
 pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
-    super::apf::run(scn, cfg, "apf3d_planes")
+    super::finish_stop("apf3d_planes", scn, cfg, plan_within(scn, cfg, &cfg.limits()?))
+}
+
+/// As [`plan`], within `limits` (the deadline of the whole run, the memory budget).
+pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Result<Plan, Stop> {
+    let mut r = ParamReader::new(&cfg.params);
+    let common = read_common(scn, cfg, &mut r)?;
+    let model = PlanesParams::read(&mut r, &common)?;
+    r.finish()?;
+    fly_within(scn, ApfStepper::in_scenario(model, common, scn), limits)
 }

@@ -28,12 +28,13 @@
 //! assert_eq!(plan.status, Status::Exact);
 //! ```
 
-use super::apf::{threat_force, Common, Direction, ObstacleSet};
+use super::apf::{fly_within, read_common, threat_force, ApfStepper, Common, Direction, ForceModel, ObstacleSet};
 use crate::error::Result;
 use crate::geom::{add, norm, scale, sub, unit, P3};
 use crate::params::{ParamKind, ParamReader, ParamSpec, Range};
 use crate::plan::Plan;
 use crate::scenario::{PlannerConfig, Scenario};
+use crate::termination::{Limits, Stop};
 use crate::threat::Threat;
 
 /// Khatib's gains.
@@ -114,7 +115,27 @@ impl ClassicParams {
     }
 }
 
+impl ForceModel for ClassicParams {
+    fn name(&self) -> &'static str {
+        "apf_classic"
+    }
+
+    #[inline]
+    fn direction(&self, c: &Common, p: P3, goal: P3, obs: &ObstacleSet, threats: &[Threat]) -> Direction {
+        ClassicParams::direction(self, c, p, goal, obs, threats)
+    }
+}
+
 /// Plans `scn` with the classic APF.
 pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
-    super::apf::run(scn, cfg, "apf_classic")
+    super::finish_stop("apf_classic", scn, cfg, plan_within(scn, cfg, &cfg.limits()?))
+}
+
+/// As [`plan`], within `limits` (the deadline of the whole run, the memory budget).
+pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Result<Plan, Stop> {
+    let mut r = ParamReader::new(&cfg.params);
+    let common = read_common(scn, cfg, &mut r)?;
+    let model = ClassicParams::read(&mut r, &common)?;
+    r.finish()?;
+    fly_within(scn, ApfStepper::in_scenario(model, common, scn), limits)
 }

@@ -44,12 +44,15 @@
 //! assert_eq!(plan.status, Status::Exact);
 //! ```
 
-use super::apf::{threat_force, Common, Direction, ObstacleSet, Sample};
+use super::apf::{
+    fly_within, read_common, threat_force, ApfStepper, Common, Direction, ForceModel, ObstacleSet, Sample,
+};
 use crate::error::{Error, Result};
 use crate::geom::{add, dot, norm, scale, sub, unit, P3};
 use crate::params::{Fallback, ParamKind, ParamReader, ParamSpec, Range};
 use crate::plan::Plan;
 use crate::scenario::{PlannerConfig, Scenario};
+use crate::termination::{Limits, Stop};
 use crate::threat::Threat;
 
 /// Which obstacles count as "ahead" and which way the tangential term turns.
@@ -248,7 +251,27 @@ impl ImprovedParams {
     }
 }
 
+impl ForceModel for ImprovedParams {
+    fn name(&self) -> &'static str {
+        "apf_improved"
+    }
+
+    #[inline]
+    fn direction(&self, c: &Common, p: P3, goal: P3, obs: &ObstacleSet, threats: &[Threat]) -> Direction {
+        ImprovedParams::direction(self, c, p, goal, obs, threats)
+    }
+}
+
 /// Plans `scn` with the improved APF.
 pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
-    super::apf::run(scn, cfg, "apf_improved")
+    super::finish_stop("apf_improved", scn, cfg, plan_within(scn, cfg, &cfg.limits()?))
+}
+
+/// As [`plan`], within `limits` (the deadline of the whole run, the memory budget).
+pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Result<Plan, Stop> {
+    let mut r = ParamReader::new(&cfg.params);
+    let common = read_common(scn, cfg, &mut r)?;
+    let model = ImprovedParams::read(&mut r, &common)?;
+    r.finish()?;
+    fly_within(scn, ApfStepper::in_scenario(model, common, scn), limits)
 }

@@ -16,7 +16,8 @@
 //! assert!((f[0].direction[0] - 1.0).abs() < 1e-12);   // straight at the goal
 //! ```
 
-use super::apf::{ApfStepper, ObstacleSet};
+use super::apf::ObstacleSet;
+use super::apf_model;
 use super::hybrid::HybridParams;
 use crate::error::{Error, Result};
 use crate::geom::P3;
@@ -38,12 +39,12 @@ pub fn force_field(scn: &Scenario, cfg: &PlannerConfig, points: &[P3]) -> Result
     let apf = match cfg.name.as_str() {
         "apf_classic" | "apf_improved" | "apf3d_planes" => {
             let (c, _) = super::post::split_options(cfg)?;
-            ApfStepper::from_config(scn, &c)?
+            apf_model::stepper(scn, &c)?
         }
         "hybrid" => {
             let (c, _) = super::post::split_options(cfg)?;
             let (hp, apf_cfg) = HybridParams::split(scn, &c)?;
-            ApfStepper::from_config_as(scn, &apf_cfg, &hp.apf)?
+            apf_model::stepper_as(scn, &apf_cfg, &hp.apf)?
         }
         other => {
             return Err(Error::invalid(

@@ -77,6 +77,7 @@
 //! ```
 
 use super::apf::{ApfStepper, ObstacleSet, StepOutcome, VoxelSet};
+use super::apf_model::{self, Model};
 use super::gridplan::{block_outside_band_until, connect_node, grid_inflation, planning_grid_within};
 use crate::cost_edges::MissionCost;
 use crate::error::{Error, Result};
@@ -640,7 +641,7 @@ impl<'a> Flight<'a> {
 
     /// Follows an A* route from the current position; `exit` decides where to leave it
     /// (`None`: to the goal). Replans when a newly sensed obstacle blocks the rest.
-    fn follow(&mut self, mut route: Vec<P3>, exit: Option<(&ApfStepper, P3, f64)>) -> Result<(End, P3), Stop> {
+    fn follow(&mut self, mut route: Vec<P3>, exit: Option<(&ApfStepper<Model>, P3, f64)>) -> Result<(End, P3), Stop> {
         let mut i = 0;
         loop {
             if i >= route.len() {
@@ -729,7 +730,7 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
 /// index, sensing, the known grid, the searches), the memory budget the grids.
 pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Result<Plan, Stop> {
     let (hp, apf_cfg) = HybridParams::split(scn, cfg)?;
-    let mut apf = ApfStepper::from_config_as(scn, &apf_cfg, &hp.apf)?;
+    let mut apf = apf_model::stepper_as(scn, &apf_cfg, &hp.apf)?;
     let infl = scn.uav.inflation();
     let world = &scn.world;
     let grid_infl = grid_inflation(world, infl, hp.corner_cutting);

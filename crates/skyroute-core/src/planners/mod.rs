@@ -27,6 +27,7 @@ pub mod apf3d_planes;
 pub mod apf_classic;
 #[allow(missing_docs)] // reworked on the `exact` branch; documented after that merge
 pub mod apf_improved;
+pub mod apf_model;
 pub mod astar;
 pub mod declared;
 pub mod field;
@@ -162,7 +163,9 @@ pub fn run_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Resul
     let name = cfg.name.as_str();
     let r = match name {
         "astar" => astar::plan_within(scn, cfg, limits),
-        "apf_classic" | "apf_improved" | "apf3d_planes" => apf::run_within(scn, cfg, name, limits),
+        "apf_classic" => apf_classic::plan_within(scn, cfg, limits),
+        "apf_improved" => apf_improved::plan_within(scn, cfg, limits),
+        "apf3d_planes" => apf3d_planes::plan_within(scn, cfg, limits),
         "hybrid" => hybrid::plan_within(scn, cfg, limits),
         "theta_star" => theta_star::plan_within(scn, cfg, limits),
         other => return Err(Error::UnknownPlanner { name: other.into(), known: PLANNERS.join(", ") }),
