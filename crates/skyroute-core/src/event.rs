@@ -89,18 +89,6 @@ impl EventKind {
     }
 }
 
-/// The kinds named by the string literals of call sites not yet converted to the enum
-/// (the potential-field planners and post-processing, being reworked on another branch).
-/// A name that is no kind is a programming error, caught by every planner's tests.
-impl From<&str> for EventKind {
-    fn from(name: &str) -> Self {
-        match Self::from_name(name) {
-            Some(k) => k,
-            None => panic!("{name:?} is not an event kind"),
-        }
-    }
-}
-
 impl PartialEq<&str> for EventKind {
     fn eq(&self, other: &&str) -> bool {
         self.as_str() == *other
@@ -144,8 +132,8 @@ pub struct Event {
 
 impl Event {
     /// An event of `kind` at `step`, with nothing else.
-    pub fn new(step: u64, kind: impl Into<EventKind>) -> Self {
-        Event { step, kind: kind.into(), criterion: None, position: None, detail: None, obstacles: None }
+    pub fn new(step: u64, kind: EventKind) -> Self {
+        Event { step, kind, criterion: None, position: None, detail: None, obstacles: None }
     }
 }
 
@@ -160,51 +148,5 @@ mod tests {
             assert_eq!(serde_json::to_value(k).unwrap(), serde_json::json!(k.as_str()));
         }
         assert_eq!(EventKind::from_name("search_time"), None);
-    }
-
-    /// Call sites still name kinds by string (`Event::new(step, "replan")`, the hybrid's
-    /// `self.event("backtrack", ..)`), and an unknown name panics: every string literal
-    /// that opens such a call in the core's source must be a kind. (Two were missing:
-    /// `constraint_violated` from the final check and the hybrid's `backtrack`.)
-    #[test]
-    fn every_kind_named_in_the_source_is_a_kind() {
-        fn rs_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
-            for e in std::fs::read_dir(dir).unwrap().flatten() {
-                let p = e.path();
-                if p.is_dir() {
-                    rs_files(&p, out);
-                } else if p.extension().is_some_and(|x| x == "rs") {
-                    out.push(p);
-                }
-            }
-        }
-        let mut files = Vec::new();
-        rs_files(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src"), &mut files);
-        let mut seen = 0;
-        for f in files {
-            let text = std::fs::read_to_string(&f).unwrap();
-            for opener in ["Event::new(", ".event("] {
-                for (at, _) in text.match_indices(opener) {
-                    // The call's arguments, up to its closing parenthesis.
-                    let rest = &text[at + opener.len()..];
-                    let mut depth = 1;
-                    let end = rest
-                        .char_indices()
-                        .find(|&(_, c)| {
-                            depth += i32::from(c == '(') - i32::from(c == ')');
-                            depth == 0
-                        })
-                        .map_or(rest.len(), |(i, _)| i);
-                    let args = &rest[..end];
-                    let Some(q) = args.find('"') else { continue };
-                    let lit: String = args[q + 1..].chars().take_while(|&c| c != '"').collect();
-                    if !lit.is_empty() && lit.chars().all(|c| c.is_ascii_lowercase() || c == '_') {
-                        seen += 1;
-                        assert!(EventKind::from_name(&lit).is_some(), "{}: {lit:?} is not an event kind", f.display());
-                    }
-                }
-            }
-        }
-        assert!(seen >= 10, "only {seen} string-named kinds found: the scan is broken");
     }
 }

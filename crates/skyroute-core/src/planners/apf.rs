@@ -40,6 +40,7 @@
 //! ```
 
 use crate::error::{Error, Result};
+use crate::event::EventKind;
 use crate::geom::{add, dist, dot, norm, scale, sub, unit, P3};
 use crate::params::{ParamKind, ParamReader, ParamSpec, Range};
 use crate::plan::{Event, Plan, Source, Status};
@@ -635,7 +636,7 @@ pub fn fly_within<M: ForceModel>(scn: &Scenario, mut st: ApfStepper<M>, limits: 
     let status = loop {
         // One step costs far more than reading the clock (several obstacle queries).
         if deadline.passed() {
-            let mut e = Event::new(st.steps(), "timeout");
+            let mut e = Event::new(st.steps(), EventKind::Timeout);
             e.position = Some(st.position());
             plan.events.push(e);
             break Status::Timeout;
@@ -649,7 +650,7 @@ pub fn fly_within<M: ForceModel>(scn: &Scenario, mut st: ApfStepper<M>, limits: 
                 break Status::Exact;
             }
             StepOutcome::Trapped { criterion, at } => {
-                let mut e = Event::new(st.steps(), "local_minimum");
+                let mut e = Event::new(st.steps(), EventKind::LocalMinimum);
                 e.criterion = Some(criterion.as_str().into());
                 e.position = Some(at);
                 plan.events.push(e);

@@ -81,6 +81,7 @@ use super::apf_model::{self, Model};
 use super::gridplan::{block_outside_band_until, connect_node, grid_inflation, planning_grid_within};
 use crate::cost_edges::MissionCost;
 use crate::error::{Error, Result};
+use crate::event::EventKind;
 use crate::geom::{dist, dot, sub, P3};
 use crate::grid::Grid;
 use crate::params::{select, Fallback, ParamKind, ParamReader, ParamSpec, Range, CORNER_CUTTING, HEURISTIC_WEIGHT};
@@ -426,7 +427,7 @@ impl<'a> Flight<'a> {
             if let Some(m) = self.map.as_mut() {
                 m.block_shape(s, self.grid_inflation, &deadline)?;
             }
-            let mut e = Event::new(self.plan.stats.steps, "sensed_obstacle");
+            let mut e = Event::new(self.plan.stats.steps, EventKind::SensedObstacle);
             e.position = Some(at);
             e.detail = Some(format!("world.obstacles[{i}] ({}){how}", s.kind()));
             e.obstacles = Some(vec![i]);
@@ -457,7 +458,7 @@ impl<'a> Flight<'a> {
                 }
             }
             vs.order.extend_from_slice(&new);
-            let mut e = Event::new(self.plan.stats.steps, "sensed_voxels");
+            let mut e = Event::new(self.plan.stats.steps, EventKind::SensedVoxels);
             e.position = Some(at);
             e.detail = Some(format!("{} voxels newly known blocked ({} known in all)", new.len(), vs.order.len()));
             self.plan.events.push(e);
@@ -514,7 +515,7 @@ impl<'a> Flight<'a> {
             match self.route(q)? {
                 Route::Found(r) => {
                     self.event(
-                        "backtrack",
+                        EventKind::Backtrack,
                         at,
                         Some(format!("backing out {} flown vertices to {:?}", back.len(), &q[..self.scn.world.dim])),
                     );
@@ -575,14 +576,14 @@ impl<'a> Flight<'a> {
         Ok(out)
     }
 
-    fn event(&mut self, kind: &str, at: P3, detail: Option<String>) {
+    fn event(&mut self, kind: EventKind, at: P3, detail: Option<String>) {
         let mut e = Event::new(self.plan.stats.steps, kind);
         e.position = Some(at);
         e.detail = detail;
-        if let (Some((known, _)), "replan" | "escape_started") = (&self.sensed, kind) {
+        if let (Some((known, _)), EventKind::Replan | EventKind::EscapeStarted) = (&self.sensed, kind) {
             e.obstacles = Some(known.order.clone());
         }
-        if let (Some(vs), "replan" | "escape_started") = (&self.voxels, kind) {
+        if let (Some(vs), EventKind::Replan | EventKind::EscapeStarted) = (&self.voxels, kind) {
             let n = vs.order.len();
             e.detail = Some(match e.detail.take() {
                 Some(d) => format!("{d}; {n} voxels known blocked"),
@@ -628,7 +629,7 @@ impl<'a> Flight<'a> {
         }
         if !self.truth.segment_clear(p, q) {
             self.event(
-                "collision",
+                EventKind::Collision,
                 p,
                 Some(format!("the move to {:?} touches an obstacle not yet sensed", &q[..self.scn.world.dim])),
             );
@@ -649,12 +650,12 @@ impl<'a> Flight<'a> {
             }
             if self.moves >= self.max_moves {
                 let at = *self.path.last().unwrap_or(&self.scn.start);
-                self.event("timeout", at, Some("max_steps reached while following A*".into()));
+                self.event(EventKind::Timeout, at, Some("max_steps reached while following A*".into()));
                 return Ok((End::Done(Status::Timeout), at));
             }
             if self.deadline.passed() {
                 let at = *self.path.last().unwrap_or(&self.scn.start);
-                self.event("timeout", at, Some("deadline_s passed".into()));
+                self.event(EventKind::Timeout, at, Some("deadline_s passed".into()));
                 return Ok((End::Done(Status::Timeout), at));
             }
             let q = route[i];
@@ -662,7 +663,7 @@ impl<'a> Flight<'a> {
                 Some(End::Sensed) => {
                     let at = *self.path.last().unwrap_or(&self.scn.start);
                     self.plan.stats.replans += 1;
-                    self.event("replan", at, Some("a newly sensed obstacle blocks the next A* move".into()));
+                    self.event(EventKind::Replan, at, Some("a newly sensed obstacle blocks the next A* move".into()));
                     match self.route(at)? {
                         Route::Found(r) => {
                             route = r;
@@ -670,11 +671,11 @@ impl<'a> Flight<'a> {
                             continue;
                         }
                         Route::NoPath(why) => {
-                            self.event("infeasible", at, Some(why));
+                            self.event(EventKind::Infeasible, at, Some(why));
                             return Ok((End::Done(Status::Infeasible), at));
                         }
                         Route::Budget(why) => {
-                            self.event("timeout", at, Some(why));
+                            self.event(EventKind::Timeout, at, Some(why));
                             return Ok((End::Done(Status::Timeout), at));
                         }
                     }
@@ -685,7 +686,7 @@ impl<'a> Flight<'a> {
             let sensed = self.sense(q)?;
             if sensed.any() && self.rest_blocked(q, &route[i + 1..], sensed) {
                 self.plan.stats.replans += 1;
-                self.event("replan", q, Some("a newly sensed obstacle blocks the A* path".into()));
+                self.event(EventKind::Replan, q, Some("a newly sensed obstacle blocks the A* path".into()));
                 match self.route(q)? {
                     Route::Found(r) => {
                         route = r;
@@ -693,11 +694,11 @@ impl<'a> Flight<'a> {
                         continue;
                     }
                     Route::NoPath(why) => {
-                        self.event("infeasible", q, Some(why));
+                        self.event(EventKind::Infeasible, q, Some(why));
                         return Ok((End::Done(Status::Infeasible), q));
                     }
                     Route::Budget(why) => {
-                        self.event("timeout", q, Some(why));
+                        self.event(EventKind::Timeout, q, Some(why));
                         return Ok((End::Done(Status::Timeout), q));
                     }
                 }
@@ -795,7 +796,7 @@ pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Resu
         // A step (and its sensing) costs far more than reading the clock.
         if f.deadline.passed() {
             let at = apf.position();
-            f.event("timeout", at, Some("deadline_s passed".into()));
+            f.event(EventKind::Timeout, at, Some("deadline_s passed".into()));
             break Status::Timeout;
         }
         let outcome = apf.step(&f.known, &world.threats);
@@ -822,7 +823,7 @@ pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Resu
                 break Status::Exact;
             }
             StepOutcome::Trapped { criterion, at } => {
-                let mut e = Event::new(apf.steps(), "local_minimum");
+                let mut e = Event::new(apf.steps(), EventKind::LocalMinimum);
                 e.criterion = Some(criterion.as_str().into());
                 e.position = Some(at);
                 f.plan.events.push(e);
@@ -837,17 +838,17 @@ pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Resu
                 let route = match f.route_or_backtrack(at)? {
                     Route::Found(r) => r,
                     Route::NoPath(why) => {
-                        f.event("infeasible", at, Some(why));
+                        f.event(EventKind::Infeasible, at, Some(why));
                         break Status::Infeasible;
                     }
                     Route::Budget(why) => {
-                        f.event("timeout", at, Some(why));
+                        f.event(EventKind::Timeout, at, Some(why));
                         break Status::Timeout;
                     }
                 };
                 let final_escape = f.plan.stats.escapes > hp.max_escapes;
                 f.event(
-                    "escape_started",
+                    EventKind::EscapeStarted,
                     at,
                     Some(if final_escape { "following A* to the goal".into() } else { format!("D_exit = {d_exit} m") }),
                 );
@@ -856,7 +857,7 @@ pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Resu
                 match end {
                     End::Done(s) => break s,
                     End::Go | End::Sensed => {
-                        f.event("escape_ended", q, None);
+                        f.event(EventKind::EscapeEnded, q, None);
                         apf.resume_at(q);
                     }
                 }

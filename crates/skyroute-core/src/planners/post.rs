@@ -22,6 +22,7 @@
 
 use crate::constraints::{self, heading_vector, DEFAULT_ENTRY_LENGTH_M};
 use crate::error::Result;
+use crate::event::EventKind;
 use crate::geom::P3;
 use crate::params::{declares, select, ParamKind, ParamReader, ParamSpec, Range};
 use crate::plan::{Event, Plan, Source, Status};
@@ -117,7 +118,7 @@ pub fn with_entry_leg(
     let approach: P3 = [goal[0] - len * v[0], goal[1] - len * v[1], goal[2]];
     let infeasible = |reason: String| {
         let mut p = Plan::new("", scn.world.dim, Status::Infeasible);
-        let mut e = Event::new(0, "infeasible");
+        let mut e = Event::new(0, EventKind::Infeasible);
         e.detail = Some(reason);
         e.position = Some(approach);
         p.events.push(e);
@@ -245,7 +246,7 @@ pub fn finish_within(scn: &Scenario, mut plan: Plan, opts: &PostOptions, deadlin
                     plan.path.points = curve;
                 }
                 other => {
-                    let mut e = Event::new(plan.stats.steps, "smoothing_rejected");
+                    let mut e = Event::new(plan.stats.steps, EventKind::SmoothingRejected);
                     e.detail = Some(
                         if cut.get() {
                             "deadline_s passed while verifying the spline"
@@ -325,7 +326,7 @@ pub fn finish_within(scn: &Scenario, mut plan: Plan, opts: &PostOptions, deadlin
         skipped.push("the path's clearance (stats.min_clearance_m is null)");
     }
     if !skipped.is_empty() {
-        let mut e = Event::new(plan.stats.steps, "post_skipped");
+        let mut e = Event::new(plan.stats.steps, EventKind::PostSkipped);
         e.detail = Some(format!("deadline_s passed: {} skipped", skipped.join("; ")));
         plan.events.push(e);
     }
@@ -338,7 +339,7 @@ fn unverified(plan: &mut Plan, stage: &str) {
     if !matches!(plan.status, Status::Exact | Status::Approximate) {
         return;
     }
-    let mut e = Event::new(plan.stats.steps, "timeout");
+    let mut e = Event::new(plan.stats.steps, EventKind::Timeout);
     e.detail = Some(format!(
         "deadline_s passed while {stage}: the {} path found is not verified, so it is returned as a partial path",
         plan.status.as_str()
@@ -367,7 +368,7 @@ fn verify(scn: &Scenario, obs: &ObstacleSet, plan: &mut Plan, deadline: &Deadlin
             ticker.tick(stage)?;
             if !obs.segment_clear(w[0], w[1]) {
                 let c = obs.segment_min_clearance(w[0], w[1]);
-                let mut e = Event::new(plan.stats.steps, "collision");
+                let mut e = Event::new(plan.stats.steps, EventKind::Collision);
                 e.position = Some(w[0]);
                 e.detail = Some(format!(
                     "{what} segment {i} ({} -> {}) enters an obstacle inflated by {} m (clearance {c:.6} m)",
@@ -389,7 +390,7 @@ fn verify(scn: &Scenario, obs: &ObstacleSet, plan: &mut Plan, deadline: &Deadlin
                 .map(|i| (i, "segment", "leaves the altitude band (terrain + h_min, h_max)"))
         });
         if let Some((i, kind, why)) = bad {
-            let mut e = Event::new(plan.stats.steps, "constraint_violated");
+            let mut e = Event::new(plan.stats.steps, EventKind::ConstraintViolated);
             e.position = Some(pts[i]);
             let end = pts.get(i + 1).filter(|_| kind == "segment").map(|&q| format!(" -> {}", show(q)));
             e.detail = Some(format!("{what} {kind} {i} ({}{}) {why}", show(pts[i]), end.unwrap_or_default()));
