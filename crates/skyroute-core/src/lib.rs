@@ -37,19 +37,15 @@ pub mod raster;
 pub mod request;
 pub mod resolved;
 // Being reworked on the `exact` branch (validity module): documented after that merge.
-#[allow(missing_docs)]
 pub mod scenario;
 pub mod search;
 // Being reworked on the `exact` branch (validity module): documented after that merge.
-#[allow(missing_docs)]
 pub mod sensing;
 // Being reworked on the `exact` branch (validity module): documented after that merge.
-#[allow(missing_docs)]
 pub mod shapes;
 pub mod smooth;
 pub mod termination;
 // Being reworked on the `exact` branch (validity module): documented after that merge.
-#[allow(missing_docs)]
 pub mod terrain;
 pub mod threat;
 pub mod timing;

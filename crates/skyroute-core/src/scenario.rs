@@ -198,25 +198,38 @@ pub const DEFAULT_PLANNER: &str = "astar";
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Constraints {
+    /// Floor of the altitude band, metres (above the terrain where there is one).
     pub h_min: Option<f64>,
+    /// Ceiling of the altitude band, metres.
     pub h_max: Option<f64>,
     /// Ceiling above the ground (AGL): the band's top at `(x, y)` is
     /// `min(h_max, terrain(x, y) + h_max_agl)` (the ground is z = 0 without a terrain).
     pub h_max_agl: Option<f64>,
+    /// The longest path allowed (range), metres.
     pub max_length: Option<f64>,
+    /// The most fuel (energy) allowed, in the cost model's fuel units.
     pub max_fuel: Option<f64>,
+    /// The shortest waypoint leg, metres (shorter legs are merged when verified).
     pub min_segment: Option<f64>,
+    /// The sharpest turn at a waypoint, degrees.
     pub max_turn_deg: Option<f64>,
+    /// The heading of the final approach to the goal, degrees (mission.md).
     pub entry_heading_deg: Option<f64>,
+    /// How far the final approach may deviate from `entry_heading_deg`, degrees.
     pub entry_tolerance_deg: Option<f64>,
+    /// The length of the final approach leg, metres.
     pub entry_length: Option<f64>,
+    /// The most threat exposure allowed (the exposure integral of the route).
     pub max_exposure: Option<f64>,
+    /// Prefer low altitude (concealment, the paper's constraint 9): adds the altitude
+    /// term to the route cost.
     pub prefer_low: Option<bool>,
 }
 
 /// Which planner, with its budgets and its own parameters.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlannerConfig {
+    /// The planner's name (one of [`crate::planners::PLANNERS`]).
     pub name: String,
     /// Step budget of stepping planners (APF); `None`: the planner's default.
     pub max_steps: Option<u64>,
@@ -229,6 +242,7 @@ pub struct PlannerConfig {
     /// buffers of the run; `None`: [`crate::termination::MemoryBudget::default`], a
     /// quarter of the machine's physical memory.
     pub max_memory_mb: Option<f64>,
+    /// The planner's own parameters (`[planner.params]`; see [`crate::params`]).
     pub params: Params,
 }
 
@@ -270,7 +284,9 @@ impl PlannerConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RandomSpec {
+    /// The generator's seed.
     pub seed: u64,
+    /// How many obstacles to place.
     pub count: usize,
     /// circle | sphere | hemisphere | cylinder
     pub kind: String,
@@ -286,13 +302,21 @@ pub struct RandomSpec {
 /// A validated scenario: the world plus the problem.
 #[derive(Debug, Clone, Serialize)]
 pub struct Scenario {
+    /// The scenario's name.
     pub name: String,
+    /// What is there: bounds, obstacles, threats, terrain, map.
     pub world: World,
+    /// The vehicle: size, sensor, speeds, mass and power.
     pub uav: Uav,
+    /// The start, in the local frame (z = 0 in 2D).
     pub start: P3,
+    /// The goal, in the local frame (z = 0 in 2D).
     pub goal: P3,
+    /// The route cost model (weights of fuel, threat and altitude).
     pub cost: CostModel,
+    /// The flight constraints.
     pub constraints: Constraints,
+    /// The planner, its budgets and parameters (`[planner]`).
     pub planner: PlannerConfig,
     /// `[lat, lon, alt]` of the local origin.
     pub geo_origin: Option<[f64; 3]>,

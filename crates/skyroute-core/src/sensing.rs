@@ -48,6 +48,7 @@ impl KnownShapes {
         KnownShapes { known: vec![true; n], order: (0..n).collect(), index: None }
     }
 
+    /// True when obstacle `i` of the world has been sensed.
     #[inline]
     pub fn is_known(&self, i: usize) -> bool {
         self.known.get(i).copied().unwrap_or(false)
@@ -185,15 +186,23 @@ fn segment_hits(world: &World, j: usize, a: P3, b: P3) -> bool {
 /// Knowledge of a grid: 0 unknown, 1 known free, 2 known blocked, per node.
 #[derive(Debug, Clone, PartialEq)]
 pub struct KnownGrid {
+    /// The world dimension (2 or 3).
     pub dim: usize,
+    /// Nodes per axis (1 on the unused z axis of a 2D grid).
     pub size: [usize; 3],
+    /// The position of node `(0, 0, 0)`.
     pub origin: P3,
+    /// The node spacing, metres.
     pub resolution: f64,
+    /// Per node ([`Grid`]'s layout): [`UNKNOWN`], [`FREE`] or [`BLOCKED`].
     pub state: Vec<u8>,
 }
 
+/// A node no ray has reached.
 pub const UNKNOWN: u8 = 0;
+/// A node a ray passed through.
 pub const FREE: u8 = 1;
+/// A node a ray stopped at: blocked in the true map.
 pub const BLOCKED: u8 = 2;
 
 impl KnownGrid {

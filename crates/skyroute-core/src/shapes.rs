@@ -21,33 +21,47 @@ use serde::Serialize;
 pub enum Shape {
     /// A disc in 2D; an infinitely tall vertical cylinder in 3D.
     Circle {
+        /// The centre (`z` unused).
         center: P3,
+        /// The radius, metres.
         radius: f64,
     },
+    /// A ball.
     Sphere {
+        /// The centre.
         center: P3,
+        /// The radius, metres.
         radius: f64,
     },
     /// A half ball standing on the plane `z = center.z` (the ground).
     Hemisphere {
+        /// The centre of the base disc.
         center: P3,
+        /// The radius, metres.
         radius: f64,
     },
     /// A vertical cylinder from `center.z` up to `center.z + height`.
     Cylinder {
+        /// The centre of the base disc.
         center: P3,
+        /// The radius, metres.
         radius: f64,
+        /// The height above the base, metres.
         height: f64,
     },
     /// An axis-aligned box.
     Box {
+        /// The lowest corner.
         min: P3,
+        /// The highest corner (`max > min` on every axis of the world).
         max: P3,
     },
     /// A polygon (a no-fly zone) extruded from the ground up to `height`
     /// (`None`: the whole altitude range).
     Polygon {
+        /// The footprint's vertices in order (a simple polygon, either orientation).
         vertices: Vec<[f64; 2]>,
+        /// The top, metres (`None`: the whole altitude range).
         height: Option<f64>,
     },
 }

@@ -16,9 +16,13 @@ use std::path::Path;
 /// A height grid: node `(ix, iy)` at `origin + (ix, iy) * resolution`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Terrain {
+    /// The x-y position of node `(0, 0)`.
     pub origin: [f64; 2],
+    /// The node spacing, metres.
     pub resolution: f64,
+    /// Nodes along x.
     pub nx: usize,
+    /// Nodes along y.
     pub ny: usize,
     /// Heights, `ix + nx * iy`.
     #[serde(skip)]

@@ -301,6 +301,7 @@ pub enum Criterion {
 }
 
 impl Criterion {
+    /// The criterion's name (`C1` .. `C5`), as events report it.
     pub fn as_str(&self) -> &'static str {
         match self {
             Criterion::C1 => "C1",
@@ -323,6 +324,7 @@ pub struct Observation {
     pub rho_g: f64,
     /// `|F|` and `|F_att|` of the force that produced the step.
     pub force: f64,
+    /// `|F_att|`.
     pub attraction: f64,
     /// Unit direction actually flown (`None`: the step did not move).
     pub heading: Option<P3>,
@@ -355,6 +357,7 @@ impl TrapDetector {
         t
     }
 
+    /// The detector's parameters.
     pub fn params(&self) -> &TrapParams {
         &self.params
     }
@@ -450,12 +453,23 @@ pub fn read_common(scn: &Scenario, cfg: &PlannerConfig, r: &mut ParamReader) -> 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum StepOutcome {
     /// Took one step to `to`.
-    Moved { to: P3 },
+    Moved {
+        /// The new position.
+        to: P3,
+    },
     /// Within `goal_tol` of the goal with a clear last segment: the position is now the
     /// goal itself (the caller appends it as the last vertex).
-    Reached { goal: P3 },
+    Reached {
+        /// The goal (the new position).
+        goal: P3,
+    },
     /// A trap (or the budget, C5) at `at`; the position did not change.
-    Trapped { criterion: Criterion, at: P3 },
+    Trapped {
+        /// The criterion that fired.
+        criterion: Criterion,
+        /// Where.
+        at: P3,
+    },
 }
 
 /// The state of one potential-field flight under the force law `M`: position, step

@@ -64,6 +64,7 @@ pub struct PlanesParams {
     /// `gamma_max_deg`: the largest climb or descent angle. Default 45 degrees, a
     /// quadrotor's comfortable climb at cruise; in (0, 90].
     pub gamma_max_deg: f64,
+    /// The Ge-Cui repulsion's shape.
     pub gecui: GeCui,
 }
 

@@ -223,6 +223,7 @@ pub struct ImprovedParams {
     /// (0.5: 35, 1: 30); the failures are true minima in front of gaps between
     /// overlapping circles, the hybrid's work.
     pub eta: f64,
+    /// The Ge-Cui repulsion's shape.
     pub gecui: GeCui,
 }
 

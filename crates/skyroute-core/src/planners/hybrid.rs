@@ -96,10 +96,15 @@ use std::time::Instant;
 /// The hybrid's own parameters (the rest go to the APF model).
 #[derive(Debug, Clone, PartialEq)]
 pub struct HybridParams {
+    /// The APF model flown ([`APF`]).
     pub apf: String,
+    /// Escapes before A*'s path is followed to the goal ([`MAX_ESCAPES`]).
     pub max_escapes: u64,
+    /// The exit distance, metres (`None`: `rho0_m + step_m`; [`D_EXIT`]).
     pub d_exit: Option<f64>,
+    /// A*'s heuristic weight.
     pub heuristic_weight: f64,
+    /// A*'s corner rule.
     pub corner_cutting: bool,
 }
 

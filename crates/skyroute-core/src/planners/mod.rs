@@ -19,20 +19,15 @@ use std::time::Instant;
 /// compatibility.
 pub use crate::termination::Deadline;
 
-#[allow(missing_docs)] // reworked on the `exact` branch; documented after that merge
 pub mod apf;
-#[allow(missing_docs)] // reworked on the `exact` branch; documented after that merge
 pub mod apf3d_planes;
-#[allow(missing_docs)] // reworked on the `exact` branch; documented after that merge
 pub mod apf_classic;
-#[allow(missing_docs)] // reworked on the `exact` branch; documented after that merge
 pub mod apf_improved;
 pub mod apf_model;
 pub mod astar;
 pub mod declared;
 pub mod field;
 pub mod gridplan;
-#[allow(missing_docs)] // reworked on the `exact` branch; documented after that merge
 pub mod hybrid;
 pub mod post;
 pub mod theta_star;
