@@ -6,8 +6,8 @@ resolved form :meth:`skyroute.Scenario.to_dict` returns, so that
 The resolved form lists every obstacle, the generated ones after the file's own; with
 its ``random`` generator, the file's own come back with the generator (so the result
 re-seeds) when that regenerates the same obstacles, and all of them as the file's own
-otherwise. A MovingAI map comes back by its path; a terrain grid does not travel in the
-dict.
+otherwise. A MovingAI map comes back by its path; a terrain comes back inline (its
+``resolution`` and ``heights``, however the file gave it).
 
 >>> import skyroute
 >>> s = skyroute.load_scenario(skyroute.scenario_path("paper-2d"))
@@ -38,7 +38,7 @@ _KEYS = {
         "hover_power_w",
     ),
     "cost": ("w_threat", "w_fuel", "fuel_per_m", "fuel_per_m_climb", "fuel_per_m_descent"),
-    "planner": ("name", "max_steps", "max_expansions", "deadline_s", "params"),
+    "planner": ("name", "max_steps", "max_expansions", "deadline_s", "max_memory_mb", "params"),
     "obstacle": ("kind", "center", "radius", "height", "min", "max", "vertices"),
     "threat": ("kind", "center", "radius", "intensity", "r50", "band"),
 }
@@ -56,8 +56,38 @@ def is_resolved(data: Mapping[str, Any]) -> bool:
     return "world" not in data and "dim" in data and "bounds" in data
 
 
-def file_dict(resolved: Mapping[str, Any]) -> dict[str, Any]:
-    """The scenario-file structure of a resolved scenario dict."""
+def file_dict(
+    resolved: Mapping[str, Any],
+    base_dir: str | Path | None = None,
+    *,
+    generator: bool = True,
+) -> dict[str, Any]:
+    """The scenario-file structure of a resolved scenario dict: loading it gives the
+    scenario back (``file_dict(s.to_dict())`` read by the loader resolves to
+    ``s.to_dict()``), the generator ``[world.random]`` included when it regenerates the
+    generated obstacles (else they are all the file's own). ``generator=False`` makes
+    every obstacle explicit (the viewer edits them one by one)."""
+    doc = _plain_file_dict(resolved)
+    random = resolved.get("random")
+    obstacles = doc["world"]["obstacles"]
+    if generator and isinstance(random, Mapping) and isinstance(random.get("count"), int):
+        from skyroute.scenario import loads_scenario
+
+        # Generated obstacles follow the file's own: try the generator on the first ones.
+        fixed = max(0, len(obstacles) - random["count"])
+        trial = {**doc, "world": {**doc["world"], "obstacles": obstacles[:fixed]}}
+        trial["world"]["random"] = {k: v for k, v in random.items() if v is not None}
+        try:
+            s = loads_scenario(json.dumps(trial), "json", base_dir=base_dir)
+        except ValueError:
+            s = None
+        if s is not None and s.to_dict()["obstacles"] == resolved.get("obstacles"):
+            return trial
+    return doc
+
+
+def _plain_file_dict(resolved: Mapping[str, Any]) -> dict[str, Any]:
+    """:func:`file_dict` with every obstacle the file's own."""
     world: dict[str, Any] = {
         "bounds": resolved["bounds"],
         "obstacles": [_pick(o, _KEYS["obstacle"]) for o in resolved.get("obstacles") or []],
@@ -67,6 +97,9 @@ def file_dict(resolved: Mapping[str, Any]) -> dict[str, Any]:
         world["resolution"] = resolved["resolution"]
     if isinstance(resolved.get("map"), str):
         world["map"] = {"movingai": resolved["map"]}
+    terrain = resolved.get("terrain")
+    if isinstance(terrain, Mapping):
+        world["terrain"] = {"resolution": terrain["resolution"], "heights": terrain["heights"]}
     mission: dict[str, Any] = {"start": resolved["start"], "goal": resolved["goal"]}
     cost_in = resolved.get("cost") if isinstance(resolved.get("cost"), Mapping) else {}
     assert isinstance(cost_in, Mapping)
@@ -107,18 +140,4 @@ def from_dict(data: Any, base_dir: str | Path | None = None) -> Any:
         )
     if not is_resolved(data):
         return loads_scenario(json.dumps(dict(data)), "json", base_dir=base_dir)
-    doc = file_dict(data)
-    random = data.get("random")
-    obstacles = doc["world"]["obstacles"]
-    if isinstance(random, Mapping) and isinstance(random.get("count"), int):
-        # Generated obstacles follow the file's own: try the generator on the first ones.
-        fixed = max(0, len(obstacles) - random["count"])
-        trial = {**doc, "world": {**doc["world"], "obstacles": obstacles[:fixed]}}
-        trial["world"]["random"] = {k: v for k, v in random.items() if v is not None}
-        try:
-            s = loads_scenario(json.dumps(trial), "json", base_dir=base_dir)
-        except ValueError:
-            s = None
-        if s is not None and s.to_dict()["obstacles"] == data.get("obstacles"):
-            return s
-    return loads_scenario(json.dumps(doc), "json", base_dir=base_dir)
+    return loads_scenario(json.dumps(file_dict(data, base_dir)), "json", base_dir=base_dir)

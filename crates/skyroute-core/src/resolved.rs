@@ -1,7 +1,10 @@
 //! The resolved scenario as JSON: what a plan's `"scenario"` key holds (name, dim,
 //! bounds, resolution, start, goal, uav, obstacles including the generated ones, threats,
-//! map, geo origin, cost, constraints, planner, random), so that exports, plots and the
-//! viewer need nothing else. Obstacle and threat objects use the scenario-file keys, with
+//! map, terrain, geo origin, cost, constraints, planner, random), so that exports, plots
+//! and the viewer need nothing else. The terrain is its inline file form
+//! (`{"resolution", "heights"}`, `heights[ix][iy]`, however the file gave it: inline, a
+//! `.npy`, or a raster resolved by the loader), so a scenario rebuilt from the JSON stands
+//! on the same ground. Obstacle and threat objects use the scenario-file keys, with
 //! points of the world's dimension and no null keys.
 
 use crate::scenario::Scenario;
@@ -47,6 +50,13 @@ pub fn planner_json(s: &Scenario) -> Value {
     serde_json::to_value(&s.planner).unwrap_or(Value::Null)
 }
 
+/// The terrain as the file's inline `[world.terrain]` table, or null.
+pub fn terrain_json(s: &Scenario) -> Value {
+    let Some(t) = &s.world.terrain else { return Value::Null };
+    let rows: Vec<Vec<f64>> = (0..t.nx).map(|ix| (0..t.ny).map(|iy| t.heights[ix + t.nx * iy]).collect()).collect();
+    json!({ "resolution": t.resolution, "heights": rows })
+}
+
 /// The resolved scenario as a JSON object (see the module doc).
 ///
 /// ```
@@ -80,6 +90,7 @@ pub fn scenario_json(s: &Scenario) -> Value {
         "obstacles": obstacles_json(s),
         "threats": threats_json(s),
         "map": s.world.map_source,
+        "terrain": terrain_json(s),
         "geo_origin": s.geo_origin,
         "cost": s.cost,
         "constraints": non_null(serde_json::to_value(&s.constraints).unwrap_or(Value::Null)),

@@ -79,7 +79,7 @@ def scenario_from_resolved(resolved: dict[str, Any]) -> dict[str, Any]:
     a plan (``Plan.to_dict()["scenario"]``): generated obstacles become explicit ones.
     The one round trip of :func:`skyroute.scenario_dict.file_dict`, less a map file
     (the server reads no file a request names)."""
-    out = file_dict(resolved)
+    out = file_dict(resolved, generator=False)
     out["world"].pop("map", None)
     geo = resolved.get("geo")
     if "geo" not in out and isinstance(geo, dict) and geo.get("origin") is not None:
