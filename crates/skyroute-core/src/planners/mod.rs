@@ -24,6 +24,7 @@ pub mod apf3d_planes;
 pub mod apf_classic;
 pub mod apf_improved;
 pub mod apf_model;
+pub mod apf_trap;
 pub mod astar;
 pub mod declared;
 pub mod field;
