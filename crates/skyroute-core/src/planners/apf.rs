@@ -165,6 +165,16 @@ pub const THREAT_GAIN: ParamSpec = ParamSpec {
     unit: "",
     doc: "threat repulsion in units of the attraction (a threat alone never traps; 0 ignores threats)",
 };
+/// `k`: the attraction gain of the classic and the improved model (the plane model has
+/// one per plane).
+pub const ATTRACTION_GAIN: ParamSpec = ParamSpec {
+    name: "k",
+    aliases: &[],
+    kind: ParamKind::number(1.0, Range::POSITIVE),
+    unit: "",
+    doc: "attraction gain",
+};
+
 /// The parameters every APF model reads ([`Common`], [`TrapParams`]).
 pub const COMMON_PARAMS: &[ParamSpec] =
     &[STEP, GOAL_TOL, RHO0, RHO_MIN, THREAT_GAIN, TRAP_N, TRAP_DELTA, TRAP_EPS_G, TRAP_EPS_F, OSC_COS, OSC_FRAC];

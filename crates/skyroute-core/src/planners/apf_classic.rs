@@ -28,7 +28,9 @@
 //! assert_eq!(plan.status, Status::Exact);
 //! ```
 
-use super::apf::{fly_within, read_common, threat_force, ApfStepper, Common, Direction, ForceModel, ObstacleSet};
+use super::apf::{
+    fly_within, read_common, threat_force, ApfStepper, Common, Direction, ForceModel, ObstacleSet, ATTRACTION_GAIN,
+};
 use crate::error::Result;
 use crate::geom::{add, norm, scale, sub, unit, P3};
 use crate::params::{ParamKind, ParamReader, ParamSpec, Range};
@@ -57,13 +59,7 @@ pub struct ClassicParams {
 
 /// The classic model's own parameters (beside [`super::apf::COMMON_PARAMS`]).
 pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec {
-        name: "k",
-        aliases: &[],
-        kind: ParamKind::number(1.0, Range::POSITIVE),
-        unit: "",
-        doc: "attraction gain",
-    },
+    ATTRACTION_GAIN,
     ParamSpec {
         name: "eta",
         aliases: &[],

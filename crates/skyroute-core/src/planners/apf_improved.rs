@@ -46,6 +46,7 @@
 
 use super::apf::{
     fly_within, read_common, threat_force, ApfStepper, Common, Direction, ForceModel, ObstacleSet, Sample,
+    ATTRACTION_GAIN,
 };
 use crate::error::{Error, Result};
 use crate::geom::{add, dot, norm, scale, sub, unit, P3};
@@ -125,13 +126,7 @@ pub const GECUI_PARAMS: [ParamSpec; 5] = [
 
 /// The improved model's gains (beside [`GECUI_PARAMS`] and [`super::apf::COMMON_PARAMS`]).
 pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec {
-        name: "k",
-        aliases: &[],
-        kind: ParamKind::number(1.0, Range::POSITIVE),
-        unit: "",
-        doc: "attraction gain",
-    },
+    ATTRACTION_GAIN,
     ParamSpec {
         name: "eta",
         aliases: &[],
