@@ -27,6 +27,7 @@ EXTRAS: dict[str, tuple[str, ...]] = {
     "plot": ("matplotlib", "PIL"),
     "gis": ("rasterio", "osmium", "pyogrio", "pyproj", "shapely"),
     "dask": ("dask", "distributed"),
+    "bench": ("tcod", "tqdm"),
 }
 
 

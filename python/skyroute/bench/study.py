@@ -17,9 +17,13 @@ succeed). Reported per scenario and planner:
 - ``time_ms_median`` / ``time_ms_mean``: planning time per plan.
 
 Run it from the package (``skyroute study``) or as ``python -m skyroute.bench.study``;
-it prints a table and writes ``study.csv`` and ``study.json``. ``--dask ADDRESS`` runs
-the seeds on a Dask cluster instead of local threads (the core releases the GIL, so
-local threads run in parallel).
+it prints a table and writes ``study.csv`` and ``study.json`` (``--ompl-log FILE``: also
+OMPL's benchmark log format, :mod:`skyroute.bench.ompl_log`, which Planner Arena and
+``ompl_benchmark_statistics.py`` read). ``--dask ADDRESS`` runs the seeds on a Dask
+cluster instead of local threads (the core releases the GIL, so local threads run in
+parallel), in batches of seeds per task (``--batch``). On a terminal a progress bar runs
+on stderr (tqdm, the ``bench`` extra); Ctrl-C writes the seeds that finished and exits
+with status 130.
 
 >>> from skyroute.bench.study import run_study
 >>> rows, _ = run_study(["paper-2d"], ["astar"], seeds=2)
@@ -31,9 +35,11 @@ from __future__ import annotations
 
 import argparse
 import csv
+import importlib.util
 import json
 import statistics
 import sys
+import time
 from collections.abc import Iterable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -43,7 +49,15 @@ import skyroute
 from skyroute.scenario import Scenario
 from skyroute.scenario_dict import file_dict
 
-__all__ = ["run_seed", "run_study", "summarise", "add_subcommands", "main"]
+__all__ = [
+    "StudyInterrupted",
+    "add_subcommands",
+    "main",
+    "run_batch",
+    "run_seed",
+    "run_study",
+    "summarise",
+]
 
 CRITERIA = ("C1", "C2", "C3", "C4", "C5")
 REFERENCE = "astar"
@@ -144,6 +158,45 @@ def summarise(records: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
     return rows
 
 
+class StudyInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a study: ``.rows`` and ``.records`` hold what finished (whole seeds,
+    in order), so the caller can still write them."""
+
+    def __init__(self, rows: list[dict[str, Any]], records: list[dict[str, Any]]) -> None:
+        super().__init__("study interrupted")
+        self.rows = rows
+        self.records = records
+
+
+def run_batch(
+    tasks: Sequence[tuple[str, int]], planners: Sequence[str], unknown_range: float | None = None
+) -> list[list[dict[str, Any]]]:
+    """:func:`run_seed` for each ``(scenario, seed)`` of ``tasks``: one Dask task runs a
+    batch, so the scheduler's per-task overhead is paid once per batch, not per seed."""
+    return [run_seed(s, seed, planners, unknown_range) for s, seed in tasks]
+
+
+def _progress(total: int, enabled: bool | None) -> Any:
+    """A progress bar on stderr (tqdm) when stderr is a terminal (``enabled=None``), or
+    as told; a no-op otherwise."""
+    if enabled is None:
+        enabled = sys.stderr.isatty() and importlib.util.find_spec("tqdm") is not None
+    if not enabled:
+        return _NoBar()
+    from skyroute._extras import require
+
+    tqdm = require("tqdm", "bench", "--progress").tqdm
+    return tqdm(total=total, unit="seed", file=sys.stderr, dynamic_ncols=True)
+
+
+class _NoBar:
+    def update(self, n: int = 1) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
 def run_study(
     scenarios: Sequence[str],
     planners: Sequence[str],
@@ -152,8 +205,18 @@ def run_study(
     workers: int = 2,
     dask_address: str | None = None,
     unknown_range: float | None = None,
+    *,
+    progress: bool | None = False,
+    batch: int | None = None,
 ) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
-    """Runs the study; returns (summary rows, per-seed records)."""
+    """Runs the study; returns (summary rows, per-seed records), the records in task
+    order (scenario, then seed) however they ran.
+
+    ``workers`` local threads (the core releases the GIL), or the Dask scheduler at
+    ``dask_address``, which gets the seeds in batches of ``batch`` (default: about four
+    batches per worker thread). ``progress``: a progress bar on stderr (``None``: when it
+    is a terminal). Ctrl-C raises :class:`StudyInterrupted` with the seeds that finished.
+    """
     unknown = [p for p in planners if p not in skyroute.PLANNERS]
     if unknown:
         raise skyroute.UnknownPlannerError(
@@ -161,24 +224,81 @@ def run_study(
             field="planners",
             value=",".join(unknown),
         )
+    if batch is not None and batch < 1:
+        raise skyroute.ParameterError(
+            f"batch = {batch}: must be >= 1", field="batch", value=str(batch)
+        )
     tasks = [(s, seed) for s in scenarios for seed in range(first_seed, first_seed + seeds)]
-    records: list[dict[str, Any]] = []
-    if dask_address:
-        from skyroute._extras import require
+    done: list[list[dict[str, Any]] | None] = [None] * len(tasks)
+    bar = _progress(len(tasks), progress)
 
-        Client = require("dask.distributed", "dask", "--dask").Client
+    def finished() -> list[dict[str, Any]]:
+        # Whole seeds, in task order, up to the first one not finished.
+        out: list[dict[str, Any]] = []
+        for res in done:
+            if res is None:
+                break
+            out.extend(res)
+        return out
 
-        with Client(dask_address) as client:
-            futures = client.map(
-                lambda t: run_seed(t[0], t[1], planners, unknown_range), tasks, pure=False
-            )
-            for res in client.gather(futures):
-                records.extend(res)
-    else:
-        with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
-            for res in pool.map(lambda t: run_seed(t[0], t[1], planners, unknown_range), tasks):
-                records.extend(res)
+    try:
+        if dask_address:
+            _run_on_dask(dask_address, tasks, planners, unknown_range, batch, done, bar)
+        else:
+            with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
+                futures = [
+                    pool.submit(run_seed, s, seed, planners, unknown_range) for s, seed in tasks
+                ]
+                try:
+                    for i, f in enumerate(futures):
+                        done[i] = f.result()
+                        bar.update(1)
+                except KeyboardInterrupt:
+                    pool.shutdown(wait=True, cancel_futures=True)
+                    raise
+    except KeyboardInterrupt:
+        records = finished()
+        raise StudyInterrupted(summarise(records), records) from None
+    finally:
+        bar.close()
+    records = finished()
     return summarise(records), records
+
+
+def _run_on_dask(
+    address: str,
+    tasks: Sequence[tuple[str, int]],
+    planners: Sequence[str],
+    unknown_range: float | None,
+    batch: int | None,
+    done: list[list[dict[str, Any]] | None],
+    bar: Any,
+) -> None:
+    from skyroute._extras import require
+
+    distributed = require("dask.distributed", "dask", "--dask")
+    with distributed.Client(address) as client:
+        threads = max(1, sum(client.nthreads().values()))
+        size = batch or max(1, -(-len(tasks) // (4 * threads)))
+        starts = list(range(0, len(tasks), size))
+        futures = client.map(
+            run_batch,
+            [tasks[i : i + size] for i in starts],
+            planners=list(planners),
+            unknown_range=unknown_range,
+            pure=False,
+        )
+        index = {f.key: i for f, i in zip(futures, starts, strict=True)}
+        try:
+            for f in distributed.as_completed(futures):
+                res = f.result()
+                first = index[f.key]
+                for k, r in enumerate(res):
+                    done[first + k] = r
+                bar.update(len(res))
+        except KeyboardInterrupt:
+            client.cancel(futures)
+            raise
 
 
 COLUMNS = [
@@ -249,6 +369,28 @@ def _arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=int, default=2, help="local threads (default 2)")
     p.add_argument("--dask", metavar="ADDRESS", default=None, help="run on this Dask scheduler")
     p.add_argument(
+        "--batch",
+        type=int,
+        metavar="N",
+        default=None,
+        help="seeds per Dask task (default: about four tasks per worker thread)",
+    )
+    p.add_argument(
+        "--ompl-log",
+        type=Path,
+        metavar="FILE",
+        default=None,
+        help="also write the runs in OMPL's benchmark log format (one file per scenario: "
+        "FILE-<scenario> when there are several), for Planner Arena and "
+        "ompl_benchmark_statistics.py",
+    )
+    p.add_argument(
+        "--progress",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="a progress bar on stderr (default: when stderr is a terminal)",
+    )
+    p.add_argument(
         "--unknown",
         type=float,
         metavar="RANGE",
@@ -267,14 +409,47 @@ def _run(args: argparse.Namespace) -> int:
         )
     planners = args.planners.split(",") if args.planners else list(skyroute.PLANNERS)
     scenarios = args.scenario or ["paper-2d", "paper-3d"]
-    rows, records = run_study(
-        scenarios, planners, args.seeds, args.first_seed, args.workers, args.dask, args.unknown
-    )
+    t0 = time.perf_counter()
+    status = 0
+    try:
+        rows, records = run_study(
+            scenarios,
+            planners,
+            args.seeds,
+            args.first_seed,
+            args.workers,
+            args.dask,
+            args.unknown,
+            progress=args.progress,
+            batch=args.batch,
+        )
+    except StudyInterrupted as stop:
+        rows, records, status = stop.rows, stop.records, 130
+        seeds_done = len({(r["scenario"], r["seed"]) for r in records})
+        print(f"interrupted: writing the {seeds_done} seeds that finished", file=sys.stderr)
+    total_s = time.perf_counter() - t0
     print(format_table(rows))
     write_outputs(rows, records, args.out_dir)
-    names = ", ".join(str(args.out_dir / n) for n in ("study.csv", "study-seeds.csv", "study.json"))
-    print(f"wrote {names}", file=sys.stderr)  # a message: the table is the data
-    return 0
+    names = [str(args.out_dir / n) for n in ("study.csv", "study-seeds.csv", "study.json")]
+    if args.ompl_log is not None:
+        from skyroute.bench.ompl_log import write_logs
+
+        setups = {}
+        for name in scenarios:
+            scn = _load(name)
+            setups[scn.name] = json.dumps(scn.to_dict(), sort_keys=True)
+        logs = write_logs(
+            args.ompl_log,
+            records,
+            setups,
+            total_s=total_s,
+            seeds=args.seeds,
+            first_seed=args.first_seed,
+            unknown_range=args.unknown,
+        )
+        names += [str(p) for p in logs]
+    print(f"wrote {', '.join(names)}", file=sys.stderr)  # a message: the table is the data
+    return status
 
 
 def main(argv: Sequence[str] | None = None) -> int:
