@@ -42,6 +42,7 @@ pub mod search;
 // Being reworked on the `exact` branch (validity module): documented after that merge.
 pub mod sensing;
 // Being reworked on the `exact` branch (validity module): documented after that merge.
+pub mod shape_index;
 pub mod shapes;
 pub mod smooth;
 pub mod termination;
@@ -51,6 +52,7 @@ pub mod threat;
 pub mod timing;
 pub mod uav;
 pub mod validity;
+pub mod voxel_set;
 pub mod world;
 
 pub use error::{Error, Result};
