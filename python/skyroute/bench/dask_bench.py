@@ -6,7 +6,11 @@ It starts a scheduler and ``--workers`` worker processes (one thread each) on lo
 (``dask scheduler`` / ``dask worker``, the ``dask`` extra), runs ``skyroute study`` on
 them (seeds batched per task) and then locally in one thread, checks that both give the
 same records (all but the wall-clock times) and prints both times and the speed-up.
-Not a test: the number depends on the machine (measure it on an idle one).
+Not a test: the number depends on the machine (measure it on an idle one). Records are
+compared without their wall-clock times:
+
+>>> _strip([{"seed": 1, "status": "exact", "time_s": 0.01}])
+[{'seed': 1, 'status': 'exact'}]
 """
 
 from __future__ import annotations
