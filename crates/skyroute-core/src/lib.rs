@@ -40,6 +40,7 @@ pub mod resolved;
 #[allow(missing_docs)]
 pub mod scenario;
 pub mod search;
+pub mod session;
 // Being reworked on the `exact` branch (validity module): documented after that merge.
 #[allow(missing_docs)]
 pub mod sensing;

@@ -1,0 +1,684 @@
+//! [`FlightSession`]: online planning for a UAV that senses as it flies. It holds what is
+//! known (the occupancy map and its distance field, [`Known`]), takes scans
+//! ([`FlightSession::insert_points`], [`FlightSession::insert_depth`]) and answers
+//! [`FlightSession::replan`] with a [`Plan`] from where the UAV is to the goal.
+//!
+//! **Plan reuse with hysteresis.** The last path is kept while it stays clear: a replan
+//! trims it to the UAV's position and checks it against the map (a few hundred distance
+//! field lookups), with no search. A search runs when there is no path, when the kept one
+//! is blocked or the UAV left it, and, rate-limited, every `improve_every` calls while the
+//! map has changed; its path replaces a still-clear kept one only when it is shorter by
+//! more than the hysteresis (`hysteresis` of the kept length plus `hysteresis_m`, plus the
+//! cost of stopping and turning back when the new path starts against the velocity). The
+//! search is the one A* engine ([`crate::search::AStar`], its buffers reused across
+//! replans) on the window graph ([`super::window`]) with a deadline; its path is
+//! shortcut by line of sight on the distance field.
+//!
+//! **Robustness.** Every call returns within `deadline_s` plus the time of one check of
+//! the kept path: a search cut by the deadline gives the best path so far (to the node
+//! nearest the goal by the heuristic) with status `timeout`. A goal inside a known
+//! obstacle's clearance is replaced by the nearest clear cell (status `approximate`,
+//! [`SessionStatus::GoalBlocked`]); a goal no path reaches gives the path to the
+//! nearest reachable point ([`SessionStatus::Unreachable`]), and that answer is reused,
+//! with no new search, until the map changes, so the session never replans in a loop. A
+//! UAV inside a newly seen obstacle's clearance is a status too
+//! ([`SessionStatus::StartBlocked`]): the path leaves by the nearest clear cell.
+//!
+//! ```
+//! use skyroute_core::scenario::Scenario;
+//! use skyroute_core::session::{FlightSession, SessionParams, SessionStatus};
+//! let scn = Scenario::from_toml_str(r#"
+//!     [world]
+//!     bounds = [[0, 40], [0, 20], [0, 10]]
+//!     [mission]
+//!     start = [2, 10, 5]
+//!     goal = [38, 10, 5]
+//! "#, None).unwrap();
+//! let mut s = FlightSession::new(&scn, &SessionParams::default()).unwrap();
+//! // A wall seen ahead, from y = 4 to 16.
+//! let wall: Vec<[f64; 3]> = (4..=16).flat_map(|y| (0..=10).map(move |z| [20.5, y as f64 + 0.5, z as f64 + 0.5])).collect();
+//! s.insert_points(&wall, [2.0, 10.0, 5.0], 30.0).unwrap();
+//! let plan = s.replan([2.0, 10.0, 5.0], None).unwrap();
+//! assert_eq!(s.status(), SessionStatus::Tracking);
+//! assert_eq!(plan.status, skyroute_core::plan::Status::Exact);
+//! assert!(plan.length > 36.0 && plan.length < 42.0);
+//! // The path is still clear: the next replan keeps it, with no search.
+//! let again = s.replan([2.5, 10.0, 5.0], None).unwrap();
+//! assert_eq!(again.stats.searches, 0);
+//! ```
+
+use crate::error::{Error, Result};
+use crate::geom::{dist, dot, polyline_length, segment_param, sub, P3};
+use crate::params::{ParamReader, Params};
+use crate::plan::{Event, EventKind, Plan, Source, Status};
+use crate::scenario::Scenario;
+use crate::search::{AStar, SearchLimits, SearchStatus};
+use crate::session::blocks::Cell;
+use crate::session::depth::{depth_scan, Intrinsics, Pose};
+use crate::session::known::Known;
+use crate::session::map::MapParams;
+use crate::session::window::{Window, WindowGraph};
+use crate::termination::Deadline;
+use std::time::Instant;
+
+/// The session's parameters (Python: keyword arguments of `skyroute.Session`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SessionParams {
+    /// Map cell edge, metres (`None`: the world's resolution).
+    pub resolution_m: Option<f64>,
+    /// The sensor's range, metres (`None`: the UAV's `sensor_range`, else 15).
+    pub sensor_range_m: Option<f64>,
+    /// Half-width of the searched window around the UAV, metres (`None`: three sensor
+    /// ranges, at least 30).
+    pub window_m: Option<f64>,
+    /// Wall-clock limit of one replan's search, seconds.
+    pub deadline_s: f64,
+    /// Expansion budget of one search (`None`: only the deadline).
+    pub max_expansions: Option<u64>,
+    /// A search for a better path at most every this many replans (the rate limit).
+    pub improve_every: u64,
+    /// A new path replaces a still-clear one only when shorter by this share of it ...
+    pub hysteresis: f64,
+    /// ... plus this many metres.
+    pub hysteresis_m: f64,
+    /// The goal is reached within this distance, metres (`None`: the larger of the cell
+    /// edge and 0.5).
+    pub goal_tolerance_m: Option<f64>,
+    /// The distance field's cap, metres (clearances beyond it read as the cap).
+    pub max_distance_m: f64,
+    /// Map blocks kept before the far ones are dropped.
+    pub max_blocks: usize,
+    /// Blocks within this distance of the sensor are kept, metres (`None`: twice the
+    /// window's half-width, at least 60).
+    pub keep_radius_m: Option<f64>,
+}
+
+impl Default for SessionParams {
+    fn default() -> Self {
+        SessionParams {
+            resolution_m: None,
+            sensor_range_m: None,
+            window_m: None,
+            deadline_s: 0.02,
+            max_expansions: None,
+            improve_every: 10,
+            hysteresis: 0.05,
+            hysteresis_m: 1.0,
+            goal_tolerance_m: None,
+            max_distance_m: 4.0,
+            max_blocks: 20_000,
+            keep_radius_m: None,
+        }
+    }
+}
+
+impl SessionParams {
+    /// The parameters by name (unknown names are errors; see the field docs).
+    pub fn read(params: &Params) -> Result<SessionParams> {
+        let d = SessionParams::default();
+        let mut r = ParamReader::new(params);
+        let opt = |r: &mut ParamReader, name: &str| -> Result<Option<f64>> {
+            let v = r.float(name, f64::NAN)?;
+            if v.is_nan() {
+                return Ok(None);
+            }
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::param(name, v, "must be a positive number"));
+            }
+            Ok(Some(v))
+        };
+        let out = SessionParams {
+            resolution_m: opt(&mut r, "resolution_m")?,
+            sensor_range_m: opt(&mut r, "sensor_range_m")?,
+            window_m: opt(&mut r, "window_m")?,
+            deadline_s: r.positive("deadline_s", d.deadline_s)?,
+            max_expansions: {
+                let v = r.int("max_expansions", 0, 0)?;
+                (v > 0).then_some(v as u64)
+            },
+            improve_every: r.int("improve_every", d.improve_every as i64, 1)? as u64,
+            hysteresis: r.in_range("hysteresis", d.hysteresis, 0.0, 1.0)?,
+            hysteresis_m: r.non_negative("hysteresis_m", d.hysteresis_m)?,
+            goal_tolerance_m: opt(&mut r, "goal_tolerance_m")?,
+            max_distance_m: r.positive("max_distance_m", d.max_distance_m)?,
+            max_blocks: r.int("max_blocks", d.max_blocks as i64, 1)? as usize,
+            keep_radius_m: opt(&mut r, "keep_radius_m")?,
+        };
+        r.finish()?;
+        if let Some(res) = out.resolution_m {
+            if res < 0.05 {
+                return Err(Error::param("resolution_m", res, "must be at least 0.05 m"));
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// Where the session stands after a replan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SessionStatus {
+    /// No replan yet.
+    Idle,
+    /// Flying a path that reaches the goal on what is known.
+    Tracking,
+    /// At the goal.
+    Reached,
+    /// The goal lies inside a known obstacle's clearance: the path ends at the nearest
+    /// clear point (reached or not).
+    GoalBlocked,
+    /// No path reaches the goal: the path ends at the nearest reachable point.
+    Unreachable,
+    /// The UAV is inside a known obstacle's clearance: the path leaves by the nearest
+    /// clear cell.
+    StartBlocked,
+    /// The search ran out of time or budget: the best path so far.
+    Timeout,
+}
+
+impl SessionStatus {
+    /// The status's name (Python: `Session.status`).
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            SessionStatus::Idle => "idle",
+            SessionStatus::Tracking => "tracking",
+            SessionStatus::Reached => "reached",
+            SessionStatus::GoalBlocked => "goal_blocked",
+            SessionStatus::Unreachable => "unreachable",
+            SessionStatus::StartBlocked => "start_blocked",
+            SessionStatus::Timeout => "timeout",
+        }
+    }
+}
+
+/// Counters over the session's life.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SessionStats {
+    /// Replan calls.
+    pub replans: u64,
+    /// Searches run.
+    pub searches: u64,
+    /// Replans that kept the previous path.
+    pub kept: u64,
+    /// New paths adopted.
+    pub adopted: u64,
+    /// Expansions of all searches.
+    pub expansions: u64,
+    /// Scans inserted.
+    pub scans: u64,
+    /// Points (or depth pixels) inserted.
+    pub points: u64,
+}
+
+/// A kept path and what it was planned to.
+#[derive(Debug, Clone)]
+struct Kept {
+    points: Vec<P3>,
+    target: P3,
+    status: SessionStatus,
+}
+
+/// The online planning session (see the module docs).
+#[derive(Debug)]
+pub struct FlightSession {
+    dim: usize,
+    lo: P3,
+    hi: P3,
+    goal: P3,
+    params: SessionParams,
+    sensor_range: f64,
+    half_cells: i32,
+    goal_tol: f64,
+    known: Known,
+    astar: AStar,
+    kept: Option<Kept>,
+    since_search: u64,
+    searched_version: u64,
+    /// The goal used, cached per map version: (version, goal or its nearest clear point, blocked).
+    target: Option<(u64, P3, bool)>,
+    status: SessionStatus,
+    stats: SessionStats,
+    scan_buf: Vec<(P3, bool)>,
+}
+
+impl FlightSession {
+    /// A session for `scn`'s bounds, UAV and goal; nothing is known yet (the obstacles of
+    /// the scenario are the truth a simulator renders, not prior knowledge). Errors: a
+    /// parameter out of its domain.
+    pub fn new(scn: &Scenario, params: &SessionParams) -> Result<Self> {
+        let w = &scn.world;
+        let res = params.resolution_m.unwrap_or(w.resolution).max(0.05);
+        let sensor_range = params.sensor_range_m.or(scn.uav.sensor_range).unwrap_or(15.0);
+        let window_m = params.window_m.unwrap_or((3.0 * sensor_range).max(30.0));
+        let keep = params.keep_radius_m.unwrap_or((2.0 * window_m).max(60.0));
+        let lo = [w.bounds[0][0], w.bounds[1][0], w.bounds[2][0]];
+        let hi = [w.bounds[0][1], w.bounds[1][1], w.bounds[2][1]];
+        let cells = (0..w.dim).map(|k| ((hi[k] - lo[k]) / res).ceil()).product::<f64>();
+        if cells > 4.0e12 {
+            return Err(Error::param("resolution_m", res, "gives more than 4e12 cells over the world's bounds"));
+        }
+        let mp = MapParams { resolution_m: res, max_blocks: params.max_blocks, keep_radius_m: keep, ..MapParams::default() };
+        let known = Known::new(w.dim, lo, hi, mp, scn.uav.inflation(), params.max_distance_m);
+        Ok(FlightSession {
+            dim: w.dim,
+            lo,
+            hi,
+            goal: scn.goal,
+            params: *params,
+            sensor_range,
+            half_cells: (window_m / res).ceil() as i32,
+            goal_tol: params.goal_tolerance_m.unwrap_or(res.max(0.5)),
+            known,
+            astar: AStar::new(),
+            kept: None,
+            since_search: 0,
+            searched_version: u64::MAX,
+            target: None,
+            status: SessionStatus::Idle,
+            stats: SessionStats::default(),
+            scan_buf: Vec::new(),
+        })
+    }
+
+    /// What is known.
+    pub fn known(&self) -> &Known {
+        &self.known
+    }
+
+    /// The status of the last replan.
+    pub fn status(&self) -> SessionStatus {
+        self.status
+    }
+
+    /// The counters.
+    pub fn stats(&self) -> SessionStats {
+        self.stats
+    }
+
+    /// The sensor range, metres.
+    pub fn sensor_range(&self) -> f64 {
+        self.sensor_range
+    }
+
+    /// The goal.
+    pub fn goal(&self) -> P3 {
+        self.goal
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &SessionParams {
+        &self.params
+    }
+
+    /// Sets a new goal (the kept path is dropped). Errors name `goal`: not finite or
+    /// outside the bounds.
+    pub fn set_goal(&mut self, goal: P3) -> Result<()> {
+        self.check_point("goal", goal)?;
+        self.goal = goal;
+        self.kept = None;
+        self.target = None;
+        Ok(())
+    }
+
+    fn check_point(&self, field: &str, p: P3) -> Result<()> {
+        let n = self.dim;
+        if p[..n].iter().any(|x| !x.is_finite()) {
+            return Err(Error::invalid(field, &p[..n], "must be finite"));
+        }
+        if (0..n).any(|k| p[k] < self.lo[k] || p[k] > self.hi[k]) {
+            return Err(Error::invalid(field, &p[..n], "is outside the world bounds"));
+        }
+        Ok(())
+    }
+
+    /// Inserts points measured from `origin` (see [`crate::session::map::OccupancyMap::insert_points`]),
+    /// clipped at the sensor range.
+    pub fn insert_points(&mut self, points: &[P3], origin: P3, max_range: f64) -> Result<()> {
+        self.known.insert_points(points, origin, max_range)?;
+        self.stats.scans += 1;
+        self.stats.points += points.len() as u64;
+        Ok(())
+    }
+
+    /// Inserts a `width` x `height` depth image (row-major, metres along the optical
+    /// axis; see [`crate::session::depth`]) taken from `pose`. Errors name the argument:
+    /// `depth` of the wrong length, `pose` outside the bounds, `fx` ... `cy`, `max_range`.
+    pub fn insert_depth(&mut self, depth: &[f32], width: usize, height: usize, pose: &Pose, k: &Intrinsics, max_range: f64) -> Result<()> {
+        if width == 0 || height == 0 || depth.len() != width * height {
+            return Err(Error::Shape {
+                field: "depth".into(),
+                expected: format!("{height} x {width} = {} values", width * height),
+                got: format!("{} values", depth.len()),
+            });
+        }
+        let k = Intrinsics::new(k.fx, k.fy, k.cx, k.cy)?;
+        if let Err(e) = self.known.map.check_scan(pose.position, max_range) {
+            return Err(match e.field().as_str() {
+                "origin" => Error::invalid("pose", &pose.position[..self.dim], "its position is outside the world bounds"),
+                _ => e,
+            });
+        }
+        let mut buf = std::mem::take(&mut self.scan_buf);
+        buf.clear();
+        depth_scan(depth, width, pose, &k, max_range, &mut buf);
+        self.known.insert_checked(buf.iter().copied(), pose.position, max_range);
+        self.stats.scans += 1;
+        self.stats.points += depth.len() as u64;
+        self.scan_buf = buf;
+        Ok(())
+    }
+
+    /// The known map's clearance at each point (see [`Known::clearance`]). Errors name
+    /// `points[i]` for a non-finite coordinate.
+    pub fn clearance(&self, points: &[P3]) -> Result<Vec<f64>> {
+        points
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| {
+                if p[..self.dim].iter().any(|x| !x.is_finite()) {
+                    return Err(Error::invalid(format!("points[{i}]"), &p[..self.dim], "must be finite"));
+                }
+                Ok(self.known.clearance(p))
+            })
+            .collect()
+    }
+
+    /// The goal to plan to: the goal, or the nearest clear point when the goal is not clear.
+    fn target(&mut self) -> (P3, bool) {
+        let v = self.known.map.version();
+        if let Some((tv, t, b)) = self.target {
+            if tv == v {
+                return (t, b);
+            }
+        }
+        let (t, b) = if self.known.point_clear(self.goal) {
+            (self.goal, false)
+        } else {
+            let reach = (self.known.max_distance_m() / self.known.map.resolution()).ceil() as i32 * 4;
+            (self.nearest_clear(self.goal, reach).unwrap_or(self.goal), true)
+        };
+        self.target = Some((v, t, b));
+        (t, b)
+    }
+
+    /// The centre of the clear cell nearest `p`, within `reach` cells (shells of growing
+    /// Chebyshev radius, until no nearer cell can follow).
+    fn nearest_clear(&self, p: P3, reach: i32) -> Option<P3> {
+        let m = &self.known.map;
+        let c0 = m.cell(p);
+        let r = m.resolution();
+        let mut best: Option<(f64, P3)> = None;
+        let zr = |s: i32| if self.dim == 2 { 0 } else { s };
+        for s in 1..=reach {
+            if best.is_some_and(|(d, _)| d < (s as f64 - 1.0) * r) {
+                break;
+            }
+            for dz in -zr(s)..=zr(s) {
+                for dy in -s..=s {
+                    for dx in -s..=s {
+                        if dx.abs().max(dy.abs()).max(dz.abs()) != s {
+                            continue;
+                        }
+                        let c: Cell = [c0[0] + dx, c0[1] + dy, c0[2] + dz];
+                        if !m.in_bounds(c) || !self.known.cell_clear(c) {
+                            continue;
+                        }
+                        let q = m.center(c);
+                        let d = dist(p, q);
+                        if best.is_none_or(|(bd, _)| d < bd) {
+                            best = Some((d, q));
+                        }
+                    }
+                }
+            }
+        }
+        best.map(|b| b.1)
+    }
+
+    /// The kept path from `position` on: trimmed at the nearest point of its first legs;
+    /// `None` when the UAV is more than two cells off it.
+    fn trimmed(&self, k: &Kept, position: P3) -> Option<Vec<P3>> {
+        let pts = &k.points;
+        if pts.len() < 2 {
+            return None;
+        }
+        let (mut best, mut at) = (f64::INFINITY, 0);
+        for i in 0..pts.len() - 1 {
+            let t = segment_param(position, pts[i], pts[i + 1]);
+            let q = crate::geom::lerp(pts[i], pts[i + 1], t);
+            let d = dist(position, q);
+            if d < best {
+                best = d;
+                at = i;
+            }
+            if i > 8 && best < 1e-9 {
+                break;
+            }
+        }
+        if best > 2.0 * self.known.map.resolution().max(0.5) {
+            return None;
+        }
+        let mut out = vec![position];
+        out.extend_from_slice(&pts[at + 1..]);
+        Some(out)
+    }
+
+    /// True when every leg of `path` is clear; a start inside a clearance is allowed its
+    /// first leg while that leg moves away from the obstacle.
+    fn path_clear(&self, path: &[P3]) -> bool {
+        let start_clear = self.known.point_clear(path[0]);
+        path.windows(2).enumerate().all(|(i, w)| {
+            if i == 0 && !start_clear {
+                self.known.clearance(w[1]) >= self.known.clear_m()
+            } else {
+                self.known.segment_clear(w[0], w[1])
+            }
+        })
+    }
+
+    /// Plans from `position` (with `velocity`, m/s, when known) to the goal on what is
+    /// known; see the module docs. The plan's status: `exact` (a path to the goal),
+    /// `approximate` (to the nearest clear or reachable point), `timeout` (the best path
+    /// so far) or `infeasible` (no clear cell to leave by); [`FlightSession::status`]
+    /// says which case. Errors name `position` or `velocity` (not finite; outside the
+    /// bounds).
+    pub fn replan(&mut self, position: P3, velocity: Option<P3>) -> Result<Plan> {
+        let t0 = Instant::now();
+        self.check_point("position", position)?;
+        if let Some(v) = velocity {
+            if v[..self.dim].iter().any(|x| !x.is_finite()) {
+                return Err(Error::invalid("velocity", &v[..self.dim], "must be finite"));
+            }
+        }
+        let mut position = position;
+        if self.dim == 2 {
+            position[2] = 0.0;
+        }
+        self.stats.replans += 1;
+        self.since_search += 1;
+        let mut events = Vec::new();
+        let step = self.stats.replans;
+        let (target, goal_blocked) = self.target();
+        let version = self.known.map.version();
+        let mut expansions = 0;
+        let mut searches = 0;
+
+        // At the goal (or at the nearest clear point to a blocked goal).
+        if dist(position, target) <= self.goal_tol {
+            self.status = if goal_blocked { SessionStatus::GoalBlocked } else { SessionStatus::Reached };
+            self.kept = None;
+            let status = if goal_blocked { Status::Approximate } else { Status::Exact };
+            return Ok(self.plan(status, vec![position], events, 0, 0, t0));
+        }
+
+        // The kept path, if it still fits.
+        let kept = self.kept.as_ref().filter(|k| dist(k.target, target) < 1e-9).and_then(|k| self.trimmed(k, position));
+        let kept_status = self.kept.as_ref().map_or(SessionStatus::Tracking, |k| k.status);
+        let kept_ok = kept.as_ref().is_some_and(|p| self.path_clear(p));
+        // An unreachable answer stands until the map changes: no replanning in a loop.
+        let settled = kept_status == SessionStatus::Unreachable && version == self.searched_version;
+        let improve = self.since_search >= self.params.improve_every && version != self.searched_version;
+        let need = !kept_ok || (improve && !settled);
+
+        let mut chosen: Option<(Vec<P3>, SessionStatus)> = if kept_ok { kept.clone().map(|p| (p, kept_status)) } else { None };
+        if need {
+            let reason = if kept.is_none() {
+                "no path"
+            } else if !kept_ok {
+                "the path is blocked"
+            } else {
+                "looking for a shorter path"
+            };
+            let deadline = Deadline::from_secs(Some(self.params.deadline_s));
+            let (found, st, n) = self.search(position, target, &deadline);
+            expansions = n;
+            searches = 1;
+            self.stats.searches += 1;
+            self.stats.expansions += n;
+            self.since_search = 0;
+            self.searched_version = version;
+            match found {
+                Some(path) => {
+                    let adopt = match &chosen {
+                        Some((old, _)) if st == SessionStatus::Tracking || st == SessionStatus::GoalBlocked => {
+                            let (lo, ln) = (polyline_length(old), polyline_length(&path) + self.turn_penalty(&path, velocity));
+                            ln < lo * (1.0 - self.params.hysteresis) - self.params.hysteresis_m
+                        }
+                        Some(_) => false,
+                        None => true,
+                    };
+                    if adopt {
+                        let mut e = Event::new(step, EventKind::Replan);
+                        e.position = Some(position);
+                        e.detail = Some(format!("new path ({reason}): {:.2} m", polyline_length(&path)));
+                        events.push(e);
+                        self.stats.adopted += 1;
+                        chosen = Some((path, st));
+                    } else {
+                        self.stats.kept += 1;
+                    }
+                }
+                None if chosen.is_none() => {
+                    let mut e = Event::new(step, EventKind::Infeasible);
+                    e.position = Some(position);
+                    e.detail = Some("no clear cell to leave by: holding position".into());
+                    events.push(e);
+                }
+                None => self.stats.kept += 1,
+            }
+        } else {
+            self.stats.kept += 1;
+        }
+
+        let Some((path, mut st)) = chosen else {
+            self.status = SessionStatus::StartBlocked;
+            self.kept = None;
+            return Ok(self.plan(Status::Infeasible, vec![position], events, expansions, searches, t0));
+        };
+        if goal_blocked && st == SessionStatus::Tracking {
+            st = SessionStatus::GoalBlocked;
+        }
+        let status = match st {
+            SessionStatus::Tracking | SessionStatus::Reached => Status::Exact,
+            SessionStatus::Timeout => Status::Timeout,
+            _ => Status::Approximate,
+        };
+        if searches > 0 {
+            let note = match st {
+                SessionStatus::GoalBlocked => Some((EventKind::NoPath, "the goal is inside a known obstacle's clearance: flying to the nearest clear point")),
+                SessionStatus::Unreachable => Some((EventKind::NoPath, "no path reaches the goal on what is known: flying to the nearest reachable point")),
+                SessionStatus::StartBlocked => Some((EventKind::Infeasible, "the UAV is inside a newly seen obstacle's clearance: leaving by the nearest clear cell")),
+                SessionStatus::Timeout => Some((EventKind::Timeout, "the search ran out of time: the best path so far")),
+                _ => None,
+            };
+            if let Some((kind, text)) = note {
+                let mut e = Event::new(step, kind);
+                e.position = Some(position);
+                e.detail = Some(text.into());
+                events.push(e);
+            }
+        }
+        self.status = st;
+        self.kept = Some(Kept { points: path.clone(), target, status: st });
+        Ok(self.plan(status, path, events, expansions, searches, t0))
+    }
+
+    /// The cost of stopping and turning back when `path` starts against `velocity`: the
+    /// braking distance twice (there and back), metres.
+    fn turn_penalty(&self, path: &[P3], velocity: Option<P3>) -> f64 {
+        let (Some(v), true) = (velocity, path.len() >= 2) else { return 0.0 };
+        let d = sub(path[1], path[0]);
+        let (sv, sd) = (dot(v, v).sqrt(), dot(d, d).sqrt());
+        if sv == 0.0 || sd == 0.0 || dot(v, d) >= 0.0 {
+            return 0.0;
+        }
+        sv * sv / 3.0 // v^2 / (2 a) twice, for a = 3 m/s^2
+    }
+
+    /// One search from `position` to `target`: the path (position first) and its status,
+    /// and the expansions.
+    fn search(&mut self, position: P3, target: P3, deadline: &Deadline) -> (Option<Vec<P3>>, SessionStatus, u64) {
+        let m = &self.known.map;
+        let mut start = m.cell(position);
+        for k in 0..3 {
+            start[k] = start[k].clamp(0, m.cells()[k] - 1);
+        }
+        let mut prefix = vec![position];
+        let mut start_blocked = false;
+        if !self.known.cell_clear(start) {
+            let reach = (self.known.clear_m() / m.resolution()).ceil() as i32 + 2;
+            match self.nearest_clear(position, reach) {
+                Some(q) => {
+                    prefix.push(q);
+                    start = m.cell(q);
+                    start_blocked = true;
+                }
+                None => return (None, SessionStatus::StartBlocked, 0),
+            }
+        }
+        let win = Window::around(&self.known, start, self.half_cells, target);
+        let graph = WindowGraph::new(&win, &self.known);
+        let limits = SearchLimits { heuristic_weight: 1.0, max_expansions: self.params.max_expansions, deadline: *deadline };
+        let r = match self.astar.run(&graph, win.id(start), &limits) {
+            Ok(r) => r,
+            Err(_) => return (None, SessionStatus::Unreachable, 0),
+        };
+        let mut pts: Vec<P3> = r.path.iter().map(|&n| graph.point(n)).collect();
+        // The start node's centre is replaced by the UAV's position (or the escape cell).
+        if !pts.is_empty() {
+            pts.remove(0);
+        }
+        let mut path = prefix;
+        path.extend(pts);
+        let st = match r.status {
+            SearchStatus::Found => SessionStatus::Tracking,
+            SearchStatus::NoPath => SessionStatus::Unreachable,
+            SearchStatus::Budget | SearchStatus::Deadline => SessionStatus::Timeout,
+        };
+        let st = if start_blocked && st == SessionStatus::Tracking { SessionStatus::StartBlocked } else { st };
+        // Shortcut by line of sight on the field (the escape leg kept as it is).
+        let fixed = if start_blocked { 1 } else { 0 };
+        let tail = &path[fixed..];
+        let keep = crate::smooth::shortcut_indices_by(tail, &|a, b| self.known.segment_clear(a, b));
+        let mut out: Vec<P3> = path[..fixed].to_vec();
+        out.extend(keep.iter().map(|&i| tail[i]));
+        if out.len() == 1 {
+            // No move: the UAV is where the search ends (the nearest reachable point).
+            out.push(out[0]);
+        }
+        (Some(out), st, r.expansions)
+    }
+
+    fn plan(&self, status: Status, path: Vec<P3>, events: Vec<Event>, expansions: u64, searches: u64, t0: Instant) -> Plan {
+        let mut p = Plan::new("session", self.dim, status);
+        p.source = vec![Source::Astar; path.len()];
+        p.length = polyline_length(&path);
+        p.path.points = path;
+        p.events = events;
+        p.stats.expansions = expansions;
+        p.stats.searches = searches;
+        p.stats.replans = self.stats.replans;
+        p.stats.time_s = t0.elapsed().as_secs_f64();
+        p.stats.search_time_s = if searches > 0 { p.stats.time_s } else { 0.0 };
+        p
+    }
+}

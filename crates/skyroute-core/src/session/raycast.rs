@@ -1,0 +1,137 @@
+//! 3D digital differential analyser (Amanatides and Woo, "A fast voxel traversal
+//! algorithm for ray tracing", Eurographics 1987): every cell a segment passes, in order,
+//! with one comparison and one addition per cell.
+//!
+//! Coordinates are in cell units: the cell `[i, j, k]` is the unit cube with its lowest
+//! corner at `(i, j, k)`.
+//!
+//! ```
+//! use skyroute_core::session::raycast::traverse;
+//! let mut cells = vec![];
+//! traverse([0.5, 0.5, 0.5], [3.5, 1.5, 0.5], |c| { cells.push(c); true });
+//! assert_eq!(cells.first(), Some(&[0, 0, 0]));
+//! assert_eq!(cells.last(), Some(&[3, 1, 0]));
+//! assert_eq!(cells.len(), 5); // four steps in x and one in y
+//! ```
+
+use crate::geom::P3;
+use crate::session::blocks::Cell;
+
+/// Calls `visit` for every cell the segment `a -> b` passes, from `a`'s cell to `b`'s
+/// cell inclusive; stops early when `visit` returns `false`. Returns the number of cells
+/// visited. At most `|di| + |dj| + |dk| + 1` cells (the segment's cell span), so the
+/// loop is bounded by the segment's length.
+pub fn traverse(a: P3, b: P3, mut visit: impl FnMut(Cell) -> bool) -> usize {
+    let mut c: Cell = [a[0].floor() as i32, a[1].floor() as i32, a[2].floor() as i32];
+    let end: Cell = [b[0].floor() as i32, b[1].floor() as i32, b[2].floor() as i32];
+    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let mut step = [0i32; 3];
+    let mut t_max = [f64::INFINITY; 3];
+    let mut t_delta = [f64::INFINITY; 3];
+    for k in 0..3 {
+        if d[k] > 0.0 {
+            step[k] = 1;
+            t_delta[k] = 1.0 / d[k];
+            t_max[k] = (c[k] as f64 + 1.0 - a[k]) / d[k];
+        } else if d[k] < 0.0 {
+            step[k] = -1;
+            t_delta[k] = -1.0 / d[k];
+            t_max[k] = (c[k] as f64 - a[k]) / d[k];
+        }
+    }
+    let budget = (0..3).map(|k| (end[k] - c[k]).unsigned_abs() as usize).sum::<usize>() + 1;
+    let mut n = 0;
+    loop {
+        n += 1;
+        if !visit(c) || c == end || n >= budget {
+            return n;
+        }
+        // The axis whose next cell boundary comes first.
+        let k = if t_max[0] < t_max[1] {
+            if t_max[0] < t_max[2] {
+                0
+            } else {
+                2
+            }
+        } else if t_max[1] < t_max[2] {
+            1
+        } else {
+            2
+        };
+        if t_max[k] > 1.0 {
+            // Rounding: the boundaries left are past b; b's cell is the one reached.
+            return n;
+        }
+        c[k] += step[k];
+        t_max[k] += t_delta[k];
+    }
+}
+
+/// The part of the segment `a -> b` inside the box `[lo, hi]` (Liang-Barsky clipping), as
+/// the parameters `(t0, t1)` with `0 <= t0 <= t1 <= 1`; `None` when it misses the box.
+pub fn clip_to_box(a: P3, b: P3, lo: P3, hi: P3) -> Option<(f64, f64)> {
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for k in 0..3 {
+        let d = b[k] - a[k];
+        if d == 0.0 {
+            if a[k] < lo[k] || a[k] > hi[k] {
+                return None;
+            }
+            continue;
+        }
+        let (mut u, mut v) = ((lo[k] - a[k]) / d, (hi[k] - a[k]) / d);
+        if u > v {
+            std::mem::swap(&mut u, &mut v);
+        }
+        t0 = t0.max(u);
+        t1 = t1.min(v);
+        if t0 > t1 {
+            return None;
+        }
+    }
+    Some((t0, t1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every cell a densely sampled segment passes is visited, in order, and nothing else
+    /// (up to cells the segment only grazes at a corner).
+    #[test]
+    fn traversal_matches_dense_sampling() {
+        let mut rng = 12345u64;
+        let mut r = || {
+            rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((rng >> 11) as f64 / (1u64 << 53) as f64) * 20.0 - 10.0
+        };
+        for _ in 0..200 {
+            let a = [r(), r(), r()];
+            let b = [r(), r(), r()];
+            let mut cells = vec![];
+            traverse(a, b, |c| {
+                cells.push(c);
+                true
+            });
+            // Consecutive cells are face neighbours.
+            for w in cells.windows(2) {
+                let d: i32 = (0..3).map(|k| (w[0][k] - w[1][k]).abs()).sum();
+                assert_eq!(d, 1, "{a:?} -> {b:?}: {cells:?}");
+            }
+            assert_eq!(*cells.last().unwrap(), [b[0].floor() as i32, b[1].floor() as i32, b[2].floor() as i32]);
+            for s in 0..=2000 {
+                let t = s as f64 / 2000.0;
+                let p = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])];
+                let c = [p[0].floor() as i32, p[1].floor() as i32, p[2].floor() as i32];
+                assert!(cells.contains(&c), "{a:?} -> {b:?} misses {c:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn clipping_keeps_the_inside_part() {
+        let (t0, t1) = clip_to_box([-5.0, 0.5, 0.5], [5.0, 0.5, 0.5], [0.0; 3], [1.0; 3]).unwrap();
+        assert!((t0 - 0.5).abs() < 1e-12 && (t1 - 0.6).abs() < 1e-12);
+        assert!(clip_to_box([-5.0, 2.0, 0.5], [5.0, 2.0, 0.5], [0.0; 3], [1.0; 3]).is_none());
+    }
+}

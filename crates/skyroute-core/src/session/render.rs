@@ -1,0 +1,262 @@
+//! Depth images of the true world, by exact ray-shape intersection (closed form for every
+//! analytic kind: spheres and domes by the quadratic, cylinders and columns by the
+//! quadratic in x-y and their caps, boxes by slabs, polygon prisms by their edges and
+//! their top face). The simulator's camera; a planner never sees the truth otherwise.
+//!
+//! ```
+//! use skyroute_core::session::{depth::{Intrinsics, Pose}, render::render_depth};
+//! use skyroute_core::{shapes::Shape, world::World};
+//! let mut w = World::empty(3, [[0.0, 50.0], [0.0, 50.0], [0.0, 20.0]], 1.0);
+//! w.obstacles.push(Shape::Box { min: [20.0, 0.0, 0.0], max: [22.0, 50.0, 20.0] });
+//! let pose = Pose::looking_along([10.0, 25.0, 5.0], [1.0, 0.0, 0.0]).unwrap();
+//! let k = Intrinsics::from_fov(16, 12, 90.0, 60.0).unwrap();
+//! let mut depth = vec![];
+//! render_depth(&w.obstacles, &pose, &k, 16, 12, 20.0, &mut depth);
+//! // A wall 10 m ahead: every pixel reads depth 10 (along the optical axis).
+//! assert!(depth.iter().all(|&d| (d - 10.0).abs() < 1e-4));
+//! ```
+
+use crate::geom::{dot, norm, P3};
+use crate::session::depth::{Intrinsics, Pose};
+use crate::shapes::Shape;
+
+/// The smallest `t` in `[0, t_max]` at which the ray `o + t d` (`d` a unit vector) meets
+/// `shape` (0 when `o` is inside it), in 3D.
+pub fn ray_hit(shape: &Shape, o: P3, d: P3, t_max: f64) -> Option<f64> {
+    let t = match shape {
+        Shape::Sphere { center, radius } => sphere(o, d, *center, *radius, f64::NEG_INFINITY),
+        Shape::Hemisphere { center, radius } => {
+            let dome = sphere(o, d, *center, *radius, center[2]);
+            let base = disc_at(o, d, *center, *radius, center[2]);
+            min_opt(dome, base)
+        }
+        Shape::Circle { center, radius } => column(o, d, *center, *radius, f64::NEG_INFINITY, f64::INFINITY),
+        Shape::Cylinder { center, radius, height } => {
+            let (z0, z1) = (center[2], center[2] + height);
+            let side = column(o, d, *center, *radius, z0, z1);
+            min_opt(side, min_opt(disc_at(o, d, *center, *radius, z0), disc_at(o, d, *center, *radius, z1)))
+        }
+        Shape::Box { min, max } => aabox(o, d, *min, *max),
+        Shape::Polygon { vertices, height } => prism(o, d, vertices, *height),
+    }?;
+    (t <= t_max).then_some(t.max(0.0))
+}
+
+fn min_opt(a: Option<f64>, b: Option<f64>) -> Option<f64> {
+    match (a, b) {
+        (Some(x), Some(y)) => Some(x.min(y)),
+        (x, None) => x,
+        (None, y) => y,
+    }
+}
+
+/// The ball, or the part of it at `z >= z_min`.
+fn sphere(o: P3, d: P3, c: P3, r: f64, z_min: f64) -> Option<f64> {
+    let oc = [o[0] - c[0], o[1] - c[1], o[2] - c[2]];
+    let cc = dot(oc, oc) - r * r;
+    if cc <= 0.0 && o[2] >= z_min {
+        return Some(0.0);
+    }
+    if cc <= 0.0 {
+        // Inside the ball below the cut: the ray enters through the base (the caller's disc).
+        return None;
+    }
+    let b = dot(oc, d);
+    let disc = b * b - cc;
+    if disc < 0.0 {
+        return None;
+    }
+    // The entry into the ball; below the cut, it enters through the base instead.
+    let t = -b - disc.sqrt();
+    (t >= 0.0 && o[2] + t * d[2] >= z_min).then_some(t)
+}
+
+/// The disc of radius `r` around `c`'s x-y at height `z`.
+fn disc_at(o: P3, d: P3, c: P3, r: f64, z: f64) -> Option<f64> {
+    if d[2] == 0.0 {
+        return None;
+    }
+    let t = (z - o[2]) / d[2];
+    if t < 0.0 {
+        return None;
+    }
+    let (x, y) = (o[0] + t * d[0] - c[0], o[1] + t * d[1] - c[1]);
+    (x * x + y * y <= r * r).then_some(t)
+}
+
+/// The side of the vertical cylinder of radius `r` around `c`'s x-y, between `z0` and
+/// `z1` (0 when `o` is inside it).
+fn column(o: P3, d: P3, c: P3, r: f64, z0: f64, z1: f64) -> Option<f64> {
+    let (ox, oy) = (o[0] - c[0], o[1] - c[1]);
+    let cc = ox * ox + oy * oy - r * r;
+    if cc <= 0.0 && o[2] >= z0 && o[2] <= z1 {
+        return Some(0.0);
+    }
+    let a = d[0] * d[0] + d[1] * d[1];
+    if a < 1e-18 || cc <= 0.0 {
+        // Parallel to the axis, or above / below the column inside its footprint: only a
+        // cap can be met (the caller tests those).
+        return None;
+    }
+    let b = ox * d[0] + oy * d[1];
+    let disc = b * b - a * cc;
+    if disc < 0.0 {
+        return None;
+    }
+    let t = (-b - disc.sqrt()) / a;
+    let z = o[2] + t * d[2];
+    (t >= 0.0 && z >= z0 && z <= z1).then_some(t)
+}
+
+fn aabox(o: P3, d: P3, lo: P3, hi: P3) -> Option<f64> {
+    let (mut t0, mut t1) = (0.0f64, f64::INFINITY);
+    for k in 0..3 {
+        if d[k] == 0.0 {
+            if o[k] < lo[k] || o[k] > hi[k] {
+                return None;
+            }
+            continue;
+        }
+        let (mut a, mut b) = ((lo[k] - o[k]) / d[k], (hi[k] - o[k]) / d[k]);
+        if a > b {
+            std::mem::swap(&mut a, &mut b);
+        }
+        t0 = t0.max(a);
+        t1 = t1.min(b);
+        if t0 > t1 {
+            return None;
+        }
+    }
+    Some(t0)
+}
+
+/// True when `(x, y)` is inside the polygon (crossing number).
+fn in_polygon(v: &[[f64; 2]], x: f64, y: f64) -> bool {
+    let mut inside = false;
+    let n = v.len();
+    for i in 0..n {
+        let (a, b) = (v[i], v[(i + 1) % n]);
+        if (a[1] > y) != (b[1] > y) && x < a[0] + (y - a[1]) / (b[1] - a[1]) * (b[0] - a[0]) {
+            inside = !inside;
+        }
+    }
+    inside
+}
+
+/// The polygon extruded from below up to `height` (`None`: every height).
+fn prism(o: P3, d: P3, v: &[[f64; 2]], height: Option<f64>) -> Option<f64> {
+    let top = height.unwrap_or(f64::INFINITY);
+    if o[2] <= top && in_polygon(v, o[0], o[1]) {
+        return Some(0.0);
+    }
+    let mut best: Option<f64> = None;
+    let n = v.len();
+    for i in 0..n {
+        let (a, b) = (v[i], v[(i + 1) % n]);
+        let e = [b[0] - a[0], b[1] - a[1]];
+        let den = d[0] * e[1] - d[1] * e[0];
+        if den.abs() < 1e-15 {
+            continue;
+        }
+        let w = [a[0] - o[0], a[1] - o[1]];
+        let t = (w[0] * e[1] - w[1] * e[0]) / den;
+        let s = (w[0] * d[1] - w[1] * d[0]) / den;
+        if t >= 0.0 && (0.0..=1.0).contains(&s) && o[2] + t * d[2] <= top {
+            best = min_opt(best, Some(t));
+        }
+    }
+    if let Some(h) = height {
+        if d[2] != 0.0 {
+            let t = (h - o[2]) / d[2];
+            if t >= 0.0 && in_polygon(v, o[0] + t * d[0], o[1] + t * d[1]) {
+                best = min_opt(best, Some(t));
+            }
+        }
+    }
+    best
+}
+
+/// Renders a `width` x `height` depth image (row-major, metres along the optical axis)
+/// of `shapes` seen from `pose` into `out`; a pixel with nothing within `max_range`
+/// along its ray reads `+inf` (no return).
+pub fn render_depth(shapes: &[Shape], pose: &Pose, k: &Intrinsics, width: usize, height: usize, max_range: f64, out: &mut Vec<f32>) {
+    out.clear();
+    out.reserve(width * height);
+    let o = pose.position;
+    // Only the shapes whose bounding box comes within range.
+    let near: Vec<&Shape> = shapes
+        .iter()
+        .filter(|s| {
+            let (lo, hi) = s.aabb();
+            let e2: f64 = (0..3).map(|i| (lo[i] - o[i]).max(o[i] - hi[i]).max(0.0).powi(2)).sum();
+            e2 <= max_range * max_range
+        })
+        .collect();
+    for v in 0..height {
+        for u in 0..width {
+            let dir = pose.pixel_direction(k, u as f64, v as f64);
+            let len = norm(dir);
+            let d = [dir[0] / len, dir[1] / len, dir[2] / len];
+            let mut t_best = max_range;
+            let mut hit = false;
+            for s in &near {
+                if let Some(t) = ray_hit(s, o, d, t_best) {
+                    t_best = t;
+                    hit = true;
+                }
+            }
+            out.push(if hit { (t_best / len) as f32 } else { f32::INFINITY });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every hit is on the surface (signed distance ~ 0), and just before it the ray is
+    /// outside (distance > 0): checked against the shapes' exact signed distance.
+    #[test]
+    fn hits_lie_on_the_surface_and_nothing_is_met_before() {
+        let shapes = [
+            Shape::Sphere { center: [10.0, 0.0, 5.0], radius: 3.0 },
+            Shape::Hemisphere { center: [10.0, 8.0, 0.0], radius: 4.0 },
+            Shape::Circle { center: [0.0, 12.0, 0.0], radius: 2.0 },
+            Shape::Cylinder { center: [-10.0, 0.0, 1.0], radius: 2.0, height: 5.0 },
+            Shape::Box { min: [-4.0, -12.0, 0.0], max: [4.0, -9.0, 6.0] },
+            Shape::Polygon { vertices: vec![[5.0, -5.0], [9.0, -6.0], [8.0, -2.0], [7.0, -4.0]], height: Some(4.0) },
+        ];
+        let mut rng = 7u64;
+        let mut r = || {
+            rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (rng >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut hits = 0;
+        for _ in 0..20000 {
+            let o = [r() * 3.0, r() * 3.0, 3.0 + r() * 2.5];
+            let d = [r(), r(), r() * 0.6];
+            let n = norm(d);
+            let d = [d[0] / n, d[1] / n, d[2] / n];
+            for s in &shapes {
+                let sd = |t: f64| s.signed_distance([o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]], 3).0;
+                match ray_hit(s, o, d, 40.0) {
+                    Some(t) => {
+                        hits += 1;
+                        assert!(sd(t).abs() < 1e-6, "{s:?} from {o:?} along {d:?}: t = {t}, sd = {}", sd(t));
+                        // Nothing before it: sample the ray up to the hit.
+                        for i in 0..200 {
+                            let ti = t * i as f64 / 200.0;
+                            assert!(sd(ti) > -1e-9, "{s:?}: inside at {ti} before the hit at {t}");
+                        }
+                    }
+                    None => {
+                        for i in 0..400 {
+                            assert!(sd(40.0 * i as f64 / 400.0) > -1e-9, "{s:?}: missed from {o:?} along {d:?}");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(hits > 3000, "{hits} hits");
+    }
+}

@@ -1,0 +1,170 @@
+//! The graph a replan searches: the lattice of map cells in a box around the UAV (the
+//! *window*), 26-connected (8 in 2D), cells that are not clear left out, plus one virtual
+//! goal node. The goal's cell links to it at the distance from its centre to the goal; when the goal lies outside the
+//! window, every cell of the window's faces that are not world bounds links to it at the
+//! straight-line distance to the goal (what lies beyond the window is unknown, so free:
+//! the optimistic assumption). The heuristic, the distance to the goal, is consistent.
+//!
+//! The window bounds the search (and the engine's buffers) whatever the world's size: a
+//! 10 km flight searches a box of `2 * window_m` around the UAV, not the world.
+
+use crate::geom::{dist, P3};
+use crate::search::Graph;
+use crate::session::blocks::Cell;
+use crate::session::known::Known;
+
+/// A box of cells around the UAV, with the goal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Window {
+    /// The lowest cell.
+    pub lo: Cell,
+    /// Cells per axis.
+    pub size: [i32; 3],
+    /// The goal.
+    pub goal: P3,
+    /// The goal's cell, when inside the window.
+    pub goal_cell: Option<Cell>,
+    /// Per axis: whether the low / high face is a world bound (no link to the goal).
+    open_faces: [[bool; 2]; 3],
+}
+
+impl Window {
+    /// The window of half-width `half_cells` around `center`, clipped to the map's bounds.
+    pub fn around(known: &Known, center: Cell, half_cells: i32, goal: P3) -> Self {
+        let cells = known.map.cells();
+        let mut lo = [0; 3];
+        let mut size = [1; 3];
+        let mut open_faces = [[false; 2]; 3];
+        for k in 0..3 {
+            let a = (center[k] - half_cells).max(0);
+            let b = (center[k] + half_cells).min(cells[k] - 1);
+            lo[k] = a;
+            size[k] = (b - a + 1).max(1);
+            open_faces[k] = [a > 0, b < cells[k] - 1];
+        }
+        let gc = known.map.cell(goal);
+        let inside = (0..3).all(|k| gc[k] >= lo[k] && gc[k] < lo[k] + size[k]);
+        Window { lo, size, goal, goal_cell: inside.then_some(gc), open_faces }
+    }
+
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        (self.size[0] as usize) * (self.size[1] as usize) * (self.size[2] as usize)
+    }
+
+    /// True when the window has no cell (never: a window holds its centre).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// True when `c` is inside.
+    #[inline]
+    pub fn contains(&self, c: Cell) -> bool {
+        (0..3).all(|k| c[k] >= self.lo[k] && c[k] < self.lo[k] + self.size[k])
+    }
+
+    /// The node id of `c` (inside).
+    #[inline]
+    pub fn id(&self, c: Cell) -> u32 {
+        let l = [c[0] - self.lo[0], c[1] - self.lo[1], c[2] - self.lo[2]];
+        ((l[2] * self.size[1] + l[1]) * self.size[0] + l[0]) as u32
+    }
+
+    /// The cell of node `id` (not the virtual goal).
+    #[inline]
+    pub fn cell(&self, id: u32) -> Cell {
+        let id = id as i32;
+        let x = id % self.size[0];
+        let y = (id / self.size[0]) % self.size[1];
+        let z = id / (self.size[0] * self.size[1]);
+        [self.lo[0] + x, self.lo[1] + y, self.lo[2] + z]
+    }
+
+    /// The virtual goal's id.
+    #[inline]
+    pub fn goal_id(&self) -> u32 {
+        self.len() as u32
+    }
+
+    /// True when `c` lies on a face of the window that is not a world bound.
+    #[inline]
+    fn on_open_face(&self, c: Cell) -> bool {
+        (0..3).any(|k| {
+            (self.open_faces[k][0] && c[k] == self.lo[k]) || (self.open_faces[k][1] && c[k] == self.lo[k] + self.size[k] - 1)
+        })
+    }
+}
+
+/// The window over the known map: the [`Graph`] the engine searches.
+pub struct WindowGraph<'a> {
+    /// The window.
+    pub win: &'a Window,
+    /// The map and field.
+    pub known: &'a Known,
+    /// Neighbour offsets with their lengths, metres.
+    moves: Vec<(Cell, f64)>,
+}
+
+impl<'a> WindowGraph<'a> {
+    /// The graph of `win` over `known`.
+    pub fn new(win: &'a Window, known: &'a Known) -> Self {
+        let r = known.map.resolution();
+        let zs: &[i32] = if known.map.dim() == 2 { &[0] } else { &[-1, 0, 1] };
+        let mut moves = vec![];
+        for &z in zs {
+            for y in -1..=1 {
+                for x in -1..=1 {
+                    if [x, y, z] != [0, 0, 0] {
+                        moves.push(([x, y, z], r * ((x * x + y * y + z * z) as f64).sqrt()));
+                    }
+                }
+            }
+        }
+        WindowGraph { win, known, moves }
+    }
+
+    /// The centre of node `id` (the goal for the virtual goal).
+    pub fn point(&self, id: u32) -> P3 {
+        if id == self.win.goal_id() {
+            self.win.goal
+        } else {
+            self.known.map.center(self.win.cell(id))
+        }
+    }
+}
+
+impl Graph for WindowGraph<'_> {
+    fn num_nodes(&self) -> usize {
+        self.win.len() + 1
+    }
+
+    #[inline]
+    fn heuristic(&self, node: u32) -> f64 {
+        if node == self.win.goal_id() {
+            0.0
+        } else {
+            dist(self.known.map.center(self.win.cell(node)), self.win.goal)
+        }
+    }
+
+    #[inline]
+    fn is_goal(&self, node: u32) -> bool {
+        node == self.win.goal_id()
+    }
+
+    fn successors<F: FnMut(u32, f64)>(&self, node: u32, mut visit: F) {
+        if node == self.win.goal_id() {
+            return;
+        }
+        let c = self.win.cell(node);
+        if self.win.goal_cell == Some(c) || (self.win.goal_cell.is_none() && self.win.on_open_face(c)) {
+            visit(self.win.goal_id(), self.heuristic(node));
+        }
+        for &(d, len) in &self.moves {
+            let n = [c[0] + d[0], c[1] + d[1], c[2] + d[2]];
+            if self.win.contains(n) && self.known.cell_clear(n) {
+                visit(self.win.id(n), len);
+            }
+        }
+    }
+}
