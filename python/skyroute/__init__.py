@@ -34,6 +34,7 @@ from skyroute.errors import (
 from skyroute.grid import Grid, MovingAIProblem, astar, load_movingai, load_movingai_scenarios
 from skyroute.plan import STATUSES, Plan
 from skyroute.scenario import Scenario, load_scenario, loads_scenario
+from skyroute.session import Session
 
 __all__ = [
     "PLANNERS",
@@ -52,6 +53,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "ScenarioSyntaxError",
+    "Session",
     "ShapeError",
     "SkyrouteError",
     "UnknownKeyError",

@@ -97,3 +97,51 @@ def astar(
     algorithm: str = "astar",
     max_memory_mb: float | None = None,
 ) -> dict[str, Any]: ...
+
+class Session:
+    def __init__(
+        self, scenario: Scenario, params: dict[str, bool | int | float | str] | None = None
+    ) -> None: ...
+    def insert_points(
+        self, points: Any, origin: Sequence[float], max_range: float | None = None
+    ) -> None: ...
+    def insert_depth(
+        self,
+        depth: Any,
+        pose: Any,
+        fx: float,
+        fy: float,
+        cx: float,
+        cy: float,
+        max_range: float | None = None,
+    ) -> None: ...
+    def replan(
+        self, position: Sequence[float], velocity: Sequence[float] | None = None
+    ) -> dict[str, Any]: ...
+    def clearance(self, points: Any) -> npt.NDArray[np.float64]: ...
+    def set_goal(self, goal: Sequence[float]) -> None: ...
+    @property
+    def status(self) -> str: ...
+    def occupied(self) -> npt.NDArray[np.float64]: ...
+    def stats(self) -> dict[str, Any]: ...
+
+def fly(
+    scenario: Scenario,
+    width: int = 160,
+    height: int = 120,
+    hfov_deg: float = 90.0,
+    vfov_deg: float = 60.0,
+    rate_hz: float = 10.0,
+    max_time_s: float | None = None,
+    params: dict[str, bool | int | float | str] | None = None,
+    goal: Sequence[float] | None = None,
+) -> tuple[dict[str, Any], dict[str, Any]]: ...
+def render_depth(
+    scenario: Scenario,
+    pose: npt.NDArray[np.float64],
+    width: int = 160,
+    height: int = 120,
+    hfov_deg: float = 90.0,
+    vfov_deg: float = 60.0,
+    max_range: float = 15.0,
+) -> npt.NDArray[np.float32]: ...

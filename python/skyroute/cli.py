@@ -453,6 +453,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     study.add_subcommands(sub)
 
+    from skyroute import fly
+
+    fly.add_subcommands(sub)  # fly (the online session's flight simulator)
+
     cli_geo.add_subcommands(sub)  # export / import-qgc / view / serve
     return parser
 

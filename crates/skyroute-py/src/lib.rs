@@ -16,6 +16,7 @@ use std::time::Instant;
 mod convert;
 mod errors;
 mod scenario;
+mod session;
 
 use convert::{params_from, path_array};
 use errors::guard;
@@ -257,6 +258,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("PLANNERS", skyroute_core::planners::PLANNERS.to_vec())?;
     m.add("DEFAULT_PLANNER", skyroute_core::scenario::DEFAULT_PLANNER)?;
     m.add_class::<PyScenario>()?;
+    m.add_class::<session::PySession>()?;
+    m.add_function(wrap_pyfunction!(session::fly, m)?)?;
+    m.add_function(wrap_pyfunction!(session::render_depth, m)?)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(plan_json, m)?)?;
     m.add_function(wrap_pyfunction!(apf_field, m)?)?;

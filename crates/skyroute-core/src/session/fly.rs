@@ -55,6 +55,10 @@ pub struct FlyParams {
     /// Simulated time limit, seconds (`None`: four times the straight flight at
     /// `v_max`, plus a minute).
     pub max_time_s: Option<f64>,
+    /// The goal to fly to instead of the scenario's (`None`: the scenario's). It is
+    /// checked against the bounds only: a goal inside an obstacle is the session's to
+    /// handle (status `goal_blocked` or `unreachable`).
+    pub goal: Option<[f64; 3]>,
     /// The session's parameters.
     pub session: SessionParams,
 }
@@ -68,6 +72,7 @@ impl Default for FlyParams {
             vfov_deg: 60.0,
             rate_hz: 10.0,
             max_time_s: None,
+            goal: None,
             session: SessionParams::default(),
         }
     }
@@ -119,17 +124,21 @@ pub fn fly(scn: &Scenario, p: &FlyParams) -> Result<FlightReport> {
     }
     let k = Intrinsics::from_fov(p.width, p.height, p.hfov_deg, p.vfov_deg)?;
     let mut session = FlightSession::new(scn, &p.session)?;
+    if let Some(g) = p.goal {
+        session.set_goal(g)?;
+    }
+    let goal = session.goal();
     let range = session.sensor_range();
     let truth = ObstacleSet::truth(w, scn.uav.radius);
     let (v_max, a_max) = (scn.uav.v_max.max(0.1), scn.uav.a_max.max(0.1));
     let dt = 1.0 / p.rate_hz;
-    let max_time = p.max_time_s.unwrap_or(4.0 * dist(scn.start, scn.goal) / v_max + 60.0);
+    let max_time = p.max_time_s.unwrap_or(4.0 * dist(scn.start, goal) / v_max + 60.0);
     let max_ticks = (max_time / dt).ceil() as u64;
     let hold_ticks = (2.0 / dt).ceil() as u64;
 
     let t_run = Instant::now();
     let mut pos = scn.start;
-    let mut heading = sub(scn.goal, scn.start);
+    let mut heading = sub(goal, scn.start);
     let mut speed = 0.0f64;
     let mut vel = [0.0; 3];
     let mut flown = vec![pos];
@@ -251,8 +260,8 @@ pub fn fly(scn: &Scenario, p: &FlyParams) -> Result<FlightReport> {
         Status::Timeout
     };
     // The goal itself closes an arrived flight, as every planner's path ends at it.
-    if report.reached && dist(pos, scn.goal) > 1e-9 && truth.segment_clear(pos, scn.goal) {
-        flown.push(scn.goal);
+    if report.reached && dist(pos, goal) > 1e-9 && truth.segment_clear(pos, goal) {
+        flown.push(goal);
     }
     let mut plan = Plan::new("session", 3, status);
     plan.source = vec![Source::Astar; flown.len()];

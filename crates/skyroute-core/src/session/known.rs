@@ -64,7 +64,7 @@ impl Known {
     }
 
     /// Inserts checked endpoints (see `OccupancyMap::insert_checked`) and updates the field.
-    pub(crate) fn insert_checked(&mut self, ends: impl Iterator<Item = (P3, bool)> + Clone, origin: P3, max_range: f64) {
+    pub(crate) fn insert_checked(&mut self, ends: impl Iterator<Item = (P3, bool)>, origin: P3, max_range: f64) {
         let n0 = self.map.evicted_blocks();
         self.map.insert_checked(ends, origin, max_range);
         self.sync(n0);

@@ -7,7 +7,9 @@
 //!   pass through it. Values are clamped to `[clamp_min, clamp_max]`, so a cell seen
 //!   occupied for a long time clears after a few misses, not after as many as it had hits.
 //! - A scan updates each cell at most once, a hit before a miss (OctoMap's
-//!   `computeUpdate`): the thousand rays through the cells near the sensor count once.
+//!   `computeUpdate`): the thousand rays through the cells near the sensor count once;
+//!   and it casts one ray per end cell (OctoMap's `discretize`), so the many pixels of a
+//!   depth image that end in one cell cost one ray.
 //! - A cell is occupied when its log-odds exceed `occupied_threshold` (default 0, p = 0.5);
 //!   a cell never observed is unknown, and the planner treats it as free.
 //! - Memory is bounded: blocks farther than `keep_radius_m` from the last sensor position
@@ -99,6 +101,9 @@ pub struct OccupancyMap {
     version: u64,
     last_origin: P3,
     evicted: u64,
+    /// Scratch of a scan: its rays (end point, end cell, return) and their end cells.
+    rays: Vec<(P3, Cell, bool)>,
+    seen: std::collections::HashMap<u64, u32, std::hash::BuildHasherDefault<crate::session::blocks::KeyHasher>>,
 }
 
 impl OccupancyMap {
@@ -119,6 +124,8 @@ impl OccupancyMap {
             version: 0,
             last_origin: lo,
             evicted: 0,
+            rays: Vec::new(),
+            seen: Default::default(),
         }
     }
 
@@ -307,39 +314,20 @@ impl OccupancyMap {
 
     /// Inserts checked endpoints: `(p, true)` a return at `p`, `(p, false)` a ray with
     /// no return that clears up to `p`.
-    pub(crate) fn insert_checked(&mut self, ends: impl Iterator<Item = (P3, bool)> + Clone, origin: P3, max_range: f64) {
+    pub(crate) fn insert_checked(&mut self, ends: impl Iterator<Item = (P3, bool)>, origin: P3, max_range: f64) {
         self.next_scan();
         let before = self.changes.len();
         let r = self.params.resolution_m;
         let o = self.to_cell_units(origin);
         let range_c = max_range / r;
-        let lo = [0.0; 3];
-        let hi = [self.cells[0] as f64, self.cells[1] as f64, self.cells[2] as f64];
-        // Hits first, so that a cell both hit and passed in this scan counts as hit.
-        let mut last_key = u64::MAX;
-        let mut last_slot = 0u32;
-        for (p, hit) in ends.clone() {
-            if !hit {
-                continue;
-            }
-            let u = self.to_cell_units(p);
-            let d2 = (0..3).map(|k| (u[k] - o[k]) * (u[k] - o[k])).sum::<f64>();
-            let c = [u[0].floor() as i32, u[1].floor() as i32, u[2].floor() as i32];
-            if d2 > range_c * range_c || !self.in_bounds(c) {
-                continue;
-            }
-            let (k, i) = block_of(c);
-            if k != last_key {
-                last_slot = self.blocks.slot_or_insert_with(k, OccBlock::new);
-                last_key = k;
-            }
-            self.update(last_slot, i, c, self.params.hit);
-        }
-        // Then the rays, each clipped to the range and the bounds, its end cell left out
-        // when it is a return.
-        let miss = self.params.miss;
         let eps = 1e-9;
-        let hi_in = [hi[0] - eps, hi[1] - eps, hi[2] - eps];
+        let hi = [self.cells[0] as f64 - eps, self.cells[1] as f64 - eps, self.cells[2] as f64 - eps];
+        // The scan discretised (OctoMap's `discretize`): one ray per end cell, a return
+        // winning over a ray that only passes. A depth image's thousands of pixels that
+        // end in the same cell cast one ray.
+        let mut rays = std::mem::take(&mut self.rays);
+        rays.clear();
+        self.seen.clear();
         for (p, hit) in ends {
             let mut u = self.to_cell_units(p);
             let d = [u[0] - o[0], u[1] - o[1], u[2] - o[2]];
@@ -350,12 +338,43 @@ impl OccupancyMap {
                 u = [o[0] + d[0] * s, o[1] + d[1] * s, o[2] + d[2] * s];
                 is_return = false;
             }
-            let Some((_, t1)) = clip_to_box(o, u, lo, hi_in) else { continue };
+            let Some((_, t1)) = clip_to_box(o, u, [0.0; 3], hi) else { continue };
             if t1 < 1.0 {
                 u = [o[0] + (u[0] - o[0]) * t1, o[1] + (u[1] - o[1]) * t1, o[2] + (u[2] - o[2]) * t1];
                 is_return = false;
             }
             let end = [u[0].floor() as i32, u[1].floor() as i32, u[2].floor() as i32];
+            let key = (end[0] as u64) | ((end[1] as u64) << 21) | ((end[2] as u64) << 42);
+            match self.seen.entry(key) {
+                std::collections::hash_map::Entry::Vacant(v) => {
+                    v.insert(rays.len() as u32);
+                    rays.push((u, end, is_return));
+                }
+                std::collections::hash_map::Entry::Occupied(e) => {
+                    let i = *e.get() as usize;
+                    if is_return && !rays[i].2 {
+                        rays[i] = (u, end, true);
+                    }
+                }
+            }
+        }
+        // Hits first, so that a cell both hit and passed in this scan counts as hit.
+        let mut last_key = u64::MAX;
+        let mut last_slot = 0u32;
+        for &(_, c, is_return) in &rays {
+            if !is_return {
+                continue;
+            }
+            let (k, i) = block_of(c);
+            if k != last_key {
+                last_slot = self.blocks.slot_or_insert_with(k, OccBlock::new);
+                last_key = k;
+            }
+            self.update(last_slot, i, c, self.params.hit);
+        }
+        // Then the rays, their end cell left out when it is a return.
+        let miss = self.params.miss;
+        for &(u, end, is_return) in &rays {
             let (mut lk, mut ls) = (last_key, last_slot);
             traverse(o, u, |c| {
                 if is_return && c == end {
@@ -375,6 +394,7 @@ impl OccupancyMap {
             last_key = lk;
             last_slot = ls;
         }
+        self.rays = rays;
         if self.changes.len() > before {
             self.version += 1;
         }

@@ -42,7 +42,11 @@ impl Window {
             size[k] = (b - a + 1).max(1);
             open_faces[k] = [a > 0, b < cells[k] - 1];
         }
-        let gc = known.map.cell(goal);
+        // A goal on the upper bound lies in the last cell, not past it.
+        let mut gc = known.map.cell(goal);
+        for k in 0..3 {
+            gc[k] = gc[k].clamp(0, cells[k] - 1);
+        }
         let inside = (0..3).all(|k| gc[k] >= lo[k] && gc[k] < lo[k] + size[k]);
         Window { lo, size, goal, goal_cell: inside.then_some(gc), open_faces }
     }

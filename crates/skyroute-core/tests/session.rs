@@ -1,0 +1,185 @@
+//! The online session end to end: replans on sensed maps (correctness, hysteresis, the
+//! deadline, the trap statuses) and short simulated flights with no collision.
+
+use skyroute_core::plan::Status;
+use skyroute_core::scenario::Scenario;
+use skyroute_core::session::fly::{fly, FlyParams};
+use skyroute_core::session::{FlightSession, SessionParams, SessionStatus};
+use std::path::Path;
+
+fn scenario(name: &str) -> Scenario {
+    Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios").join(name)).unwrap()
+}
+
+fn toml(text: &str) -> Scenario {
+    Scenario::from_toml_str(text, None).unwrap()
+}
+
+/// A small camera keeps the debug-build tests quick.
+fn small() -> FlyParams {
+    FlyParams { width: 64, height: 48, ..FlyParams::default() }
+}
+
+const CORRIDOR: &str = r#"
+    [world]
+    bounds = [[0, 40], [0, 20], [0, 10]]
+    [mission]
+    start = [2, 10, 5]
+    goal = [38, 10, 5]
+"#;
+
+/// A wall across y in [4, 16] at x = 20, every cell of its face.
+fn wall(x: f64, y0: i32, y1: i32) -> Vec<[f64; 3]> {
+    (y0..=y1).flat_map(|y| (0..10).map(move |z| [x, y as f64 + 0.5, z as f64 + 0.5])).collect()
+}
+
+#[test]
+fn replan_goes_round_a_seen_wall_and_keeps_a_clear_path() {
+    let scn = toml(CORRIDOR);
+    let mut s = FlightSession::new(&scn, &SessionParams::default()).unwrap();
+    let p0 = s.replan([2.0, 10.0, 5.0], None).unwrap();
+    assert_eq!(p0.status, Status::Exact);
+    assert!((p0.length - 36.0).abs() < 1e-9, "open space: the straight line, {}", p0.length);
+    s.insert_points(&wall(20.5, 4, 16), [2.0, 10.0, 5.0], 30.0).unwrap();
+    let p1 = s.replan([2.0, 10.0, 5.0], None).unwrap();
+    assert_eq!(p1.stats.searches, 1, "the straight path is blocked");
+    assert_eq!(s.status(), SessionStatus::Tracking);
+    // Every leg keeps the clearance from every occupied cell.
+    for w in p1.path.points.windows(2) {
+        assert!(s.known().segment_clear(w[0], w[1]), "{w:?}");
+    }
+    assert!(p1.length > 36.0 && p1.length < 40.0, "{}", p1.length);
+    // Hysteresis: moving along it, with nothing new seen, keeps it without a search.
+    for i in 1..=9 {
+        let q = s.replan(p1.path.points[0], None).unwrap();
+        assert_eq!(q.stats.searches, 0, "call {i}");
+        assert_eq!(q.path.points, p1.path.points);
+    }
+}
+
+#[test]
+fn a_still_clear_path_is_not_replaced_by_a_slightly_shorter_one() {
+    let scn = toml(CORRIDOR);
+    let params = SessionParams { improve_every: 1, ..SessionParams::default() };
+    let mut s = FlightSession::new(&scn, &params).unwrap();
+    s.insert_points(&wall(20.5, 4, 16), [2.0, 10.0, 5.0], 30.0).unwrap();
+    let p1 = s.replan([2.0, 10.0, 5.0], None).unwrap();
+    // A little of the wall disappears (seen through three times): a shorter path exists, by a few cm.
+    for _ in 0..3 {
+        s.insert_points(&[[30.0, 16.5, 0.5]], [2.0, 16.5, 0.5], 40.0).unwrap();
+    }
+    let p2 = s.replan([2.0, 10.0, 5.0], None).unwrap();
+    assert_eq!(p2.stats.searches, 1, "the map changed and improve_every = 1: a search runs");
+    assert_eq!(p2.path.points, p1.path.points, "but its path is not enough shorter to replace the kept one");
+}
+
+#[test]
+fn a_goal_inside_a_seen_obstacle_gives_the_nearest_clear_point_and_settles() {
+    let scn = toml(CORRIDOR);
+    let mut s = FlightSession::new(&scn, &SessionParams::default()).unwrap();
+    // A wall right through the goal.
+    s.insert_points(&wall(38.5, 0, 19), [30.0, 10.0, 5.0], 30.0).unwrap();
+    let p = s.replan([2.0, 10.0, 5.0], None).unwrap();
+    assert_eq!(s.status(), SessionStatus::GoalBlocked);
+    assert_eq!(p.status, Status::Approximate);
+    let end = *p.path.points.last().unwrap();
+    assert!(s.known().point_clear(end));
+    assert!((end[0] - 36.5).abs() < 1.01, "the nearest clear cell before the wall: {end:?}");
+    assert!(p.events.iter().any(|e| e.kind == "no_path"));
+    // Arrived there: the status stays, the path is the position, no search.
+    let q = s.replan(end, None).unwrap();
+    assert_eq!(s.status(), SessionStatus::GoalBlocked);
+    assert_eq!(q.path.points, vec![end]);
+    assert_eq!(q.stats.searches, 0);
+}
+
+#[test]
+fn an_enclosed_uav_gets_the_unreachable_status_once_not_a_search_per_call() {
+    let scn = toml(CORRIDOR);
+    let mut s = FlightSession::new(&scn, &SessionParams::default()).unwrap();
+    // Walls all round x in [6, 14] (with the floor and the ceiling the bounds).
+    let mut pts = wall(6.5, 0, 19);
+    pts.extend(wall(14.5, 0, 19));
+    for x in 6..=14 {
+        for z in 0..10 {
+            pts.push([x as f64 + 0.5, 0.5, z as f64 + 0.5]);
+            pts.push([x as f64 + 0.5, 19.5, z as f64 + 0.5]);
+        }
+    }
+    s.insert_points(&pts, [10.5, 10.5, 5.5], 30.0).unwrap();
+    let p = s.replan([10.5, 10.5, 5.5], None).unwrap();
+    assert_eq!(s.status(), SessionStatus::Unreachable);
+    assert_eq!(p.status, Status::Approximate);
+    let searches = s.stats().searches;
+    let end = *p.path.points.last().unwrap();
+    for _ in 0..20 {
+        s.replan(end, None).unwrap();
+        assert_eq!(s.status(), SessionStatus::Unreachable);
+    }
+    assert_eq!(s.stats().searches, searches, "the same map, the same answer: no new search");
+}
+
+#[test]
+fn a_uav_inside_a_newly_seen_obstacle_is_a_status_not_an_error() {
+    let scn = toml(CORRIDOR);
+    let mut s = FlightSession::new(&scn, &SessionParams::default()).unwrap();
+    s.insert_points(&wall(10.5, 4, 16), [2.0, 10.0, 5.0], 30.0).unwrap();
+    let p = s.replan([10.6, 10.0, 5.0], None).unwrap();
+    assert_eq!(s.status(), SessionStatus::StartBlocked);
+    assert!(p.path.points.len() >= 2);
+    assert!(s.known().point_clear(p.path.points[1]), "it leaves by a clear cell");
+}
+
+#[test]
+fn every_replan_returns_within_its_deadline_with_the_best_path_so_far() {
+    let scn = toml(
+        r#"
+        [world]
+        bounds = [[0, 200], [0, 200], [0, 40]]
+        [mission]
+        start = [2, 100, 5]
+        goal = [198, 100, 5]
+    "#,
+    );
+    // A budget of a few expansions stands for a deadline that passes (no timed test).
+    let params = SessionParams { max_expansions: Some(5), ..SessionParams::default() };
+    let mut s = FlightSession::new(&scn, &params).unwrap();
+    let p = s.replan([2.0, 100.0, 5.0], None).unwrap();
+    assert_eq!(p.status, Status::Timeout);
+    assert_eq!(s.status(), SessionStatus::Timeout);
+    assert!(p.path.points.len() >= 2 && p.length > 0.0, "the best path so far");
+}
+
+#[test]
+fn bad_input_is_an_error_naming_the_argument() {
+    let scn = toml(CORRIDOR);
+    let mut s = FlightSession::new(&scn, &SessionParams::default()).unwrap();
+    assert_eq!(s.replan([f64::NAN, 1.0, 1.0], None).unwrap_err().field(), "position");
+    assert_eq!(s.replan([100.0, 1.0, 1.0], None).unwrap_err().field(), "position");
+    assert_eq!(s.replan([1.0, 1.0, 1.0], Some([f64::INFINITY, 0.0, 0.0])).unwrap_err().field(), "velocity");
+    assert_eq!(s.insert_points(&[[1.0, 2.0, f64::NAN]], [1.0; 3], 10.0).unwrap_err().field(), "points[0]");
+    assert_eq!(s.clearance(&[[0.0; 3], [f64::NAN; 3]]).unwrap_err().field(), "points[1]");
+}
+
+#[test]
+fn fly_paper_3d_reaches_the_goal_with_no_collision() {
+    let scn = scenario("paper-3d.toml");
+    let r = fly(&scn, &small()).unwrap();
+    assert!(r.reached, "{:?}", r.status);
+    assert_eq!(r.collisions, 0);
+    assert_eq!(r.plan.status, Status::Exact, "{:?}", r.plan.events);
+    assert!(r.plan.stats.min_clearance_m.unwrap() >= 0.0);
+}
+
+#[test]
+fn fly_the_u_trap_escapes_it() {
+    let scn = scenario("traps/u_trap_3d.toml");
+    let r = fly(&scn, &small()).unwrap();
+    assert!(r.reached && r.collisions == 0, "{:?} {:?}", r.status, r.plan.events);
+}
+
+#[test]
+fn fly_refuses_a_2d_world_with_a_typed_error() {
+    let scn = scenario("paper-2d.toml");
+    assert_eq!(fly(&scn, &small()).unwrap_err().field(), "world.dim");
+}
