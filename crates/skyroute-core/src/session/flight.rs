@@ -238,6 +238,7 @@ pub struct FlightSession {
     status: SessionStatus,
     stats: SessionStats,
     scan_buf: Vec<(P3, bool)>,
+    clear_cache: Vec<std::sync::atomic::AtomicU8>,
 }
 
 impl FlightSession {
@@ -276,6 +277,7 @@ impl FlightSession {
             status: SessionStatus::Idle,
             stats: SessionStats::default(),
             scan_buf: Vec::new(),
+            clear_cache: Vec::new(),
         })
     }
 
@@ -636,7 +638,8 @@ impl FlightSession {
             }
         }
         let win = Window::around(&self.known, start, self.half_cells, target);
-        let graph = WindowGraph::new(&win, &self.known);
+        crate::session::window::reset_clear_cache(&mut self.clear_cache, win.len());
+        let graph = WindowGraph::new(&win, &self.known, &self.clear_cache);
         let limits = SearchLimits { heuristic_weight: 1.0, max_expansions: self.params.max_expansions, deadline: *deadline };
         let r = match self.astar.run(&graph, win.id(start), &limits) {
             Ok(r) => r,

@@ -12,6 +12,7 @@ use crate::geom::{dist, P3};
 use crate::search::Graph;
 use crate::session::blocks::Cell;
 use crate::session::known::Known;
+use std::sync::atomic::{AtomicU8, Ordering};
 
 /// A box of cells around the UAV, with the goal.
 #[derive(Debug, Clone, PartialEq)]
@@ -99,7 +100,10 @@ impl Window {
     }
 }
 
-/// The window over the known map: the [`Graph`] the engine searches.
+/// The window over the known map: the [`Graph`] the engine searches. Each cell's test
+/// (a distance field lookup) is made once per search and remembered in `clear`, an atomic
+/// byte per cell of the window (relaxed: one thread searches; atomic so the session is `Sync`) (0: not asked yet, 1: clear, 2: not), which the caller keeps
+/// across searches so that it is allocated once.
 pub struct WindowGraph<'a> {
     /// The window.
     pub win: &'a Window,
@@ -107,11 +111,20 @@ pub struct WindowGraph<'a> {
     pub known: &'a Known,
     /// Neighbour offsets with their lengths, metres.
     moves: Vec<(Cell, f64)>,
+    clear: &'a [AtomicU8],
+}
+
+/// Resets `buf` to `n` cells not asked yet (reusing its allocation).
+pub fn reset_clear_cache(buf: &mut Vec<AtomicU8>, n: usize) {
+    buf.clear();
+    buf.resize_with(n, || AtomicU8::new(0));
 }
 
 impl<'a> WindowGraph<'a> {
-    /// The graph of `win` over `known`.
-    pub fn new(win: &'a Window, known: &'a Known) -> Self {
+    /// The graph of `win` over `known`, with `clear` a cache of `win.len()` cells reset
+    /// by [`reset_clear_cache`].
+    pub fn new(win: &'a Window, known: &'a Known, clear: &'a [AtomicU8]) -> Self {
+        assert_eq!(clear.len(), win.len(), "the clearance cache must have one byte per window cell");
         let r = known.map.resolution();
         let zs: &[i32] = if known.map.dim() == 2 { &[0] } else { &[-1, 0, 1] };
         let mut moves = vec![];
@@ -124,7 +137,7 @@ impl<'a> WindowGraph<'a> {
                 }
             }
         }
-        WindowGraph { win, known, moves }
+        WindowGraph { win, known, moves, clear }
     }
 
     /// The centre of node `id` (the goal for the virtual goal).
@@ -166,8 +179,21 @@ impl Graph for WindowGraph<'_> {
         }
         for &(d, len) in &self.moves {
             let n = [c[0] + d[0], c[1] + d[1], c[2] + d[2]];
-            if self.win.contains(n) && self.known.cell_clear(n) {
-                visit(self.win.id(n), len);
+            if !self.win.contains(n) {
+                continue;
+            }
+            let id = self.win.id(n);
+            let slot = &self.clear[id as usize];
+            let ok = match slot.load(Ordering::Relaxed) {
+                0 => {
+                    let ok = self.known.cell_clear(n);
+                    slot.store(if ok { 1 } else { 2 }, Ordering::Relaxed);
+                    ok
+                }
+                v => v == 1,
+            };
+            if ok {
+                visit(id, len);
             }
         }
     }
