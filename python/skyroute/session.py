@@ -98,7 +98,9 @@ class Session:
     ``resolution_m``, ``sensor_range_m``, ``window_m``, ``deadline_s`` (default 0.02),
     ``max_expansions``, ``improve_every`` (10), ``hysteresis`` (0.05),
     ``hysteresis_m`` (1.0), ``goal_tolerance_m``, ``max_distance_m`` (4.0),
-    ``max_blocks`` (20000), ``keep_radius_m``. An unknown name is a
+    ``max_blocks`` (20000), ``keep_radius_m``, ``defer_field`` (False: each insert
+    updates the distance field; True: the next replan or :meth:`clearance` does, once
+    for all the scans since). An unknown name is a
     :class:`~skyroute.ParameterError`.
     """
 
@@ -154,6 +156,11 @@ class Session:
         """The known map's clearance at each point of an ``(N, 3)`` array: the distance
         to the centre of the nearest occupied cell, capped at ``max_distance_m``."""
         return self._s.clearance(_array(points))
+
+    def update_field(self) -> None:
+        """Brings the distance field up to date now (with ``defer_field=True``, inserts
+        leave it to the next replan or clearance query)."""
+        self._s.update_field()
 
     def set_goal(self, goal: Sequence[float]) -> None:
         """Sets a new goal (the kept path is dropped)."""

@@ -161,9 +161,9 @@ impl PySession {
     }
 
     /// The known map's clearance at each point of an `(N, 3)` array, metres.
-    fn clearance<'py>(&self, py: Python<'py>, points: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    fn clearance<'py>(&mut self, py: Python<'py>, points: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let pts = points_arg("points", points, self.dim).map_err(|e| to_py(py, e))?;
-        let s = &self.inner;
+        let s = &mut self.inner;
         let c = guard(py, move || s.clearance(&pts))?;
         Ok(Array1::from(c).into_pyarray(py).into_any())
     }
@@ -172,6 +172,16 @@ impl PySession {
     fn set_goal(&mut self, py: Python<'_>, goal: Vec<f64>) -> PyResult<()> {
         let g = point_arg("goal", &goal, self.dim).map_err(|e| to_py(py, e))?;
         self.inner.set_goal(g).map_err(|e| to_py(py, e))
+    }
+
+    /// Brings the distance field up to date (with `defer_field`, inserts leave it to the
+    /// next replan or clearance query).
+    fn update_field(&mut self, py: Python<'_>) -> PyResult<()> {
+        let s = &mut self.inner;
+        guard(py, move || {
+            s.update_field();
+            Ok(())
+        })
     }
 
     /// The status of the last replan.

@@ -111,21 +111,39 @@ def _pct(v: list[float], q: float) -> float:
 
 
 def insert_points_bench(repeat: int = 50, n: int = 10_000, seed: int = 1) -> dict[str, Any]:
-    """``Session.insert_points`` of ``n`` points within 15 m, ``repeat`` clouds."""
+    """``Session.insert_points`` of ``n`` points within 15 m, ``repeat`` clouds: the
+    whole call with the distance field updated (the default), and with
+    ``defer_field=True`` the map's insert alone, then the field's update."""
     scn = skyroute.load_scenario(skyroute.scenario_path("paper-3d"))
-    s = Session(scn)
     rng = np.random.default_rng(seed)
     origin = np.array([30.0, 30.0, 20.0])
-    times = []
+    clouds = []
     for _ in range(repeat):
         d = rng.normal(size=(n, 3))
         d /= np.linalg.norm(d, axis=1, keepdims=True)
-        pts = origin + d * rng.uniform(2.0, 15.0, size=(n, 1))
+        clouds.append(origin + d * rng.uniform(2.0, 15.0, size=(n, 1)))
+    eager, lazy = Session(scn), Session(scn, defer_field=True)
+    t_all, t_map, t_field = [], [], []
+    for pts in clouds:
         t = time.perf_counter()
-        s.insert_points(pts, origin, 15.0)
-        times.append(time.perf_counter() - t)
-    ms = [t * 1e3 for t in times]
-    return {"points": n, "repeat": repeat, "best_ms": min(ms), "p50_ms": _pct(ms, 50), "p95_ms": _pct(ms, 95)}
+        eager.insert_points(pts, origin, 15.0)
+        t_all.append((time.perf_counter() - t) * 1e3)
+        t = time.perf_counter()
+        lazy.insert_points(pts, origin, 15.0)
+        t_map.append((time.perf_counter() - t) * 1e3)
+        t = time.perf_counter()
+        lazy.update_field()
+        t_field.append((time.perf_counter() - t) * 1e3)
+    return {
+        "points": n,
+        "repeat": repeat,
+        "best_ms": min(t_all),
+        "p50_ms": _pct(t_all, 50),
+        "p95_ms": _pct(t_all, 95),
+        "map_only_p50_ms": _pct(t_map, 50),
+        "map_only_p95_ms": _pct(t_map, 95),
+        "field_p50_ms": _pct(t_field, 50),
+    }
 
 
 def insert_depth_bench(repeat: int = 50) -> dict[str, Any]:

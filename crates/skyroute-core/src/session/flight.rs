@@ -91,6 +91,10 @@ pub struct SessionParams {
     /// Blocks within this distance of the sensor are kept, metres (`None`: twice the
     /// window's half-width, at least 60).
     pub keep_radius_m: Option<f64>,
+    /// Inserts leave the distance field to the next replan or clearance query (which
+    /// then take its update): the inserts' own time is then the map's alone, and many
+    /// scans between two replans update the field once.
+    pub defer_field: bool,
 }
 
 impl Default for SessionParams {
@@ -108,6 +112,7 @@ impl Default for SessionParams {
             max_distance_m: 4.0,
             max_blocks: 20_000,
             keep_radius_m: None,
+            defer_field: false,
         }
     }
 }
@@ -143,6 +148,7 @@ impl SessionParams {
             max_distance_m: r.positive("max_distance_m", d.max_distance_m)?,
             max_blocks: r.int("max_blocks", d.max_blocks as i64, 1)? as usize,
             keep_radius_m: opt(&mut r, "keep_radius_m")?,
+            defer_field: r.boolean("defer_field", d.defer_field)?,
         };
         r.finish()?;
         if let Some(res) = out.resolution_m {
@@ -335,7 +341,10 @@ impl FlightSession {
     /// Inserts points measured from `origin` (see [`crate::session::map::OccupancyMap::insert_points`]),
     /// clipped at the sensor range.
     pub fn insert_points(&mut self, points: &[P3], origin: P3, max_range: f64) -> Result<()> {
-        self.known.insert_points(points, origin, max_range)?;
+        self.known.map.insert_points(points, origin, max_range)?;
+        if !self.params.defer_field {
+            self.known.sync();
+        }
         self.stats.scans += 1;
         self.stats.points += points.len() as u64;
         Ok(())
@@ -362,16 +371,23 @@ impl FlightSession {
         let mut buf = std::mem::take(&mut self.scan_buf);
         buf.clear();
         depth_scan(depth, width, pose, &k, max_range, &mut buf);
-        self.known.insert_checked(buf.iter().copied(), pose.position, max_range);
+        self.known.insert_checked(buf.iter().copied(), pose.position, max_range, !self.params.defer_field);
         self.stats.scans += 1;
         self.stats.points += depth.len() as u64;
         self.scan_buf = buf;
         Ok(())
     }
 
+    /// Brings the distance field up to date (with `defer_field`, the inserts leave it to
+    /// this; replans and clearance queries call it).
+    pub fn update_field(&mut self) {
+        self.known.sync();
+    }
+
     /// The known map's clearance at each point (see [`Known::clearance`]). Errors name
     /// `points[i]` for a non-finite coordinate.
-    pub fn clearance(&self, points: &[P3]) -> Result<Vec<f64>> {
+    pub fn clearance(&mut self, points: &[P3]) -> Result<Vec<f64>> {
+        self.known.sync();
         points
             .iter()
             .enumerate()
@@ -491,6 +507,7 @@ impl FlightSession {
                 return Err(Error::invalid("velocity", &v[..self.dim], "must be finite"));
             }
         }
+        self.known.sync();
         let mut position = position;
         if self.dim == 2 {
             position[2] = 0.0;

@@ -31,6 +31,8 @@ pub struct Known {
     pub df: DistanceField,
     clear_m: f64,
     max_distance_m: f64,
+    /// The map's count of dropped blocks when the field was last brought up to date.
+    evicted_seen: u64,
 }
 
 impl Known {
@@ -42,7 +44,7 @@ impl Known {
         let max_distance_m = max_distance_m.max(clear_m + r);
         let map = OccupancyMap::new(dim, lo, hi, params);
         let df = DistanceField::new((max_distance_m / r).ceil() as i32);
-        Known { map, df, clear_m, max_distance_m }
+        Known { map, df, clear_m, max_distance_m, evicted_seen: 0 }
     }
 
     /// The distance a point must keep from an occupied cell's centre, metres.
@@ -57,27 +59,35 @@ impl Known {
 
     /// Inserts a scan (see [`OccupancyMap::insert_points`]) and updates the field.
     pub fn insert_points(&mut self, points: &[P3], origin: P3, max_range: f64) -> Result<()> {
-        let n0 = self.map.evicted_blocks();
         self.map.insert_points(points, origin, max_range)?;
-        self.sync(n0);
+        self.sync();
         Ok(())
     }
 
-    /// Inserts checked endpoints (see `OccupancyMap::insert_checked`) and updates the field.
-    pub(crate) fn insert_checked(&mut self, ends: impl Iterator<Item = (P3, bool)>, origin: P3, max_range: f64) {
-        let n0 = self.map.evicted_blocks();
+    /// Inserts checked endpoints (see `OccupancyMap::insert_checked`); the field is
+    /// updated at once when `update_field`, else at the next [`Known::sync`].
+    pub(crate) fn insert_checked(&mut self, ends: impl Iterator<Item = (P3, bool)>, origin: P3, max_range: f64, update_field: bool) {
         self.map.insert_checked(ends, origin, max_range);
-        self.sync(n0);
+        if update_field {
+            self.sync();
+        }
     }
 
-    /// Moves the map's changes into the field; `evicted_before` is the map's count of
-    /// dropped blocks before the insert (more after it: the field drops its empty blocks).
-    fn sync(&mut self, evicted_before: u64) {
+    /// True when the map has changes the field has not taken yet.
+    pub fn field_pending(&self) -> bool {
+        self.map.has_changes() || self.map.evicted_blocks() > self.evicted_seen
+    }
+
+    /// Brings the field up to date with the map's changes (after the map dropped far
+    /// blocks, the field drops its empty blocks too). The clearance queries read the
+    /// field as it is: a caller that inserts without updating calls this first.
+    pub fn sync(&mut self) {
         let ch = self.map.take_changes();
         if !ch.is_empty() {
             self.df.apply(&self.map, &ch);
         }
-        if self.map.evicted_blocks() > evicted_before {
+        if self.map.evicted_blocks() > self.evicted_seen {
+            self.evicted_seen = self.map.evicted_blocks();
             self.df.drop_empty_blocks();
         }
     }

@@ -241,6 +241,11 @@ impl OccupancyMap {
         out
     }
 
+    /// True when changes are recorded that [`OccupancyMap::take_changes`] has not taken.
+    pub fn has_changes(&self) -> bool {
+        !self.changes.is_empty()
+    }
+
     /// The changes recorded since the last call, in order.
     pub fn take_changes(&mut self) -> Vec<Change> {
         std::mem::take(&mut self.changes)
