@@ -95,7 +95,7 @@ class Session:
     truth a simulator renders, not prior knowledge.
 
     Keyword arguments are the session's parameters (``docs/session.md``):
-    ``resolution_m``, ``sensor_range_m``, ``window_m``, ``deadline_s`` (default 0.02),
+    ``resolution_m``, ``sensor_range_m``, ``window_m``, ``deadline_s`` (default 0.05),
     ``max_expansions``, ``improve_every`` (10), ``hysteresis`` (0.05),
     ``hysteresis_m`` (1.0), ``goal_tolerance_m``, ``max_distance_m`` (4.0),
     ``max_blocks`` (20000), ``keep_radius_m``, ``defer_field`` (False: each insert

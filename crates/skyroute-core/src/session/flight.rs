@@ -15,10 +15,13 @@
 //! shortcut by line of sight on the distance field.
 //!
 //! **Robustness.** Every call returns within `deadline_s` plus the time of one check of
-//! the kept path: a search cut by the deadline gives the best path so far (to the node
-//! nearest the goal by the heuristic) with status `timeout`. A goal inside a known
+//! the kept path. An optimal search gets half of it; when it runs out, a weighted search
+//! (w = 3) gets the rest, and when that runs out too the best path so far (to the node
+//! nearest the goal by the heuristic) comes back with status `timeout`. A goal inside a known
 //! obstacle's clearance is replaced by the nearest clear cell (status `approximate`,
-//! [`SessionStatus::GoalBlocked`]); a goal no path reaches gives the path to the
+//! [`SessionStatus::GoalBlocked`]), and so is a goal in a pocket of free-reading cells
+//! closed all round by occupied ones (the unobserved inside of an obstacle seen from
+//! every side), found when a search fails; a goal no path reaches gives the path to the
 //! nearest reachable point ([`SessionStatus::Unreachable`]), and that answer is reused,
 //! with no new search, until the map changes, so the session never replans in a loop. A
 //! UAV inside a newly seen obstacle's clearance is a status too
@@ -60,6 +63,10 @@ use crate::session::map::MapParams;
 use crate::session::window::{Window, WindowGraph};
 use crate::termination::Deadline;
 use std::time::Instant;
+
+/// The largest pocket of clear cells [`FlightSession::replan`] looks for round a goal
+/// it cannot reach (a goal inside an obstacle seen all round).
+pub const POCKET_CELLS: usize = 2048;
 
 /// The session's parameters (Python: keyword arguments of `skyroute.Session`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -103,7 +110,7 @@ impl Default for SessionParams {
             resolution_m: None,
             sensor_range_m: None,
             window_m: None,
-            deadline_s: 0.02,
+            deadline_s: 0.05,
             max_expansions: None,
             improve_every: 10,
             hysteresis: 0.05,
@@ -245,6 +252,8 @@ pub struct FlightSession {
     stats: SessionStats,
     scan_buf: Vec<(P3, bool)>,
     clear_cache: Vec<std::sync::atomic::AtomicU8>,
+    /// The goal was found inside a pocket of clear cells closed by occupied ones.
+    goal_in_pocket: bool,
 }
 
 impl FlightSession {
@@ -284,6 +293,7 @@ impl FlightSession {
             stats: SessionStats::default(),
             scan_buf: Vec::new(),
             clear_cache: Vec::new(),
+            goal_in_pocket: false,
         })
     }
 
@@ -324,6 +334,7 @@ impl FlightSession {
         self.goal = goal;
         self.kept = None;
         self.target = None;
+        self.goal_in_pocket = false;
         Ok(())
     }
 
@@ -409,7 +420,14 @@ impl FlightSession {
             }
         }
         let (t, b) = if self.known.point_clear(self.goal) {
-            (self.goal, false)
+            // A goal found in a pocket before stays blocked while the pocket stands.
+            match self.goal_in_pocket.then(|| self.pocket_exit(self.goal)).flatten() {
+                Some(exit) => (exit, true),
+                None => {
+                    self.goal_in_pocket = false;
+                    (self.goal, false)
+                }
+            }
         } else {
             let reach = (self.known.max_distance_m() / self.known.map.resolution()).ceil() as i32 * 4;
             (self.nearest_clear(self.goal, reach).unwrap_or(self.goal), true)
@@ -421,6 +439,11 @@ impl FlightSession {
     /// The centre of the clear cell nearest `p`, within `reach` cells (shells of growing
     /// Chebyshev radius, until no nearer cell can follow).
     fn nearest_clear(&self, p: P3, reach: i32) -> Option<P3> {
+        self.nearest_clear_where(p, reach, |_| true)
+    }
+
+    /// [`FlightSession::nearest_clear`] among the cells `accept` takes.
+    fn nearest_clear_where(&self, p: P3, reach: i32, accept: impl Fn(Cell) -> bool) -> Option<P3> {
         let m = &self.known.map;
         let c0 = m.cell(p);
         let r = m.resolution();
@@ -437,7 +460,7 @@ impl FlightSession {
                             continue;
                         }
                         let c: Cell = [c0[0] + dx, c0[1] + dy, c0[2] + dz];
-                        if !m.in_bounds(c) || !self.known.cell_clear(c) {
+                        if !m.in_bounds(c) || !self.known.cell_clear(c) || !accept(c) {
                             continue;
                         }
                         let q = m.center(c);
@@ -450,6 +473,47 @@ impl FlightSession {
             }
         }
         best.map(|b| b.1)
+    }
+
+    /// When `goal` lies in a pocket of clear cells closed all round by occupied ones (the
+    /// inside of an obstacle whose surface has been seen all round: its inside is never
+    /// observed, so it reads free), the nearest clear cell outside the pocket. `None`
+    /// when the clear cells around the goal reach beyond [`POCKET_CELLS`].
+    fn pocket_exit(&self, goal: P3) -> Option<P3> {
+        let m = &self.known.map;
+        let mut g = m.cell(goal);
+        for k in 0..3 {
+            g[k] = g[k].clamp(0, m.cells()[k] - 1);
+        }
+        if !self.known.cell_clear(g) {
+            return None;
+        }
+        let key = |c: Cell| (c[0] as u64) | ((c[1] as u64) << 21) | ((c[2] as u64) << 42);
+        let mut pocket: std::collections::HashSet<u64, std::hash::BuildHasherDefault<crate::session::blocks::KeyHasher>> =
+            Default::default();
+        let mut queue = std::collections::VecDeque::from([g]);
+        pocket.insert(key(g));
+        let zs: &[i32] = if self.dim == 2 { &[0] } else { &[-1, 0, 1] };
+        let mut extent = 0;
+        while let Some(c) = queue.pop_front() {
+            for &dz in zs {
+                for dy in -1..=1 {
+                    for dx in -1..=1 {
+                        let n = [c[0] + dx, c[1] + dy, c[2] + dz];
+                        if !m.in_bounds(n) || !self.known.cell_clear(n) || !pocket.insert(key(n)) {
+                            continue;
+                        }
+                        if pocket.len() > POCKET_CELLS {
+                            return None;
+                        }
+                        extent = extent.max((0..3).map(|k| (n[k] - g[k]).abs()).max().unwrap_or(0));
+                        queue.push_back(n);
+                    }
+                }
+            }
+        }
+        let reach = extent + (self.known.clear_m() / m.resolution()).ceil() as i32 + 2;
+        self.nearest_clear_where(goal, reach, |c| !pocket.contains(&key(c)))
     }
 
     /// The kept path from `position` on: trimmed at the nearest point of its first legs;
@@ -516,7 +580,7 @@ impl FlightSession {
         self.since_search += 1;
         let mut events = Vec::new();
         let step = self.stats.replans;
-        let (target, goal_blocked) = self.target();
+        let (mut target, mut goal_blocked) = self.target();
         let version = self.known.map.version();
         let mut expansions = 0;
         let mut searches = 0;
@@ -547,8 +611,35 @@ impl FlightSession {
             } else {
                 "looking for a shorter path"
             };
-            let deadline = Deadline::from_secs(Some(self.params.deadline_s));
-            let (found, st, n) = self.search(position, target, &deadline);
+            // Half the deadline for an optimal search; when it fails, the rest for a second
+            // one: to the exit of the goal's pocket when the goal sits in one (a goal inside
+            // an obstacle seen all round reads free), else a weighted search (w = 3, the
+            // first pass of an anytime search: quick round long walls; a later improving
+            // search may shorten it).
+            let budget = self.params.deadline_s;
+            let deadline = Deadline::from_secs(Some(0.5 * budget));
+            let (mut found, mut st, mut n) = self.search(position, target, &deadline, 1.0);
+            if matches!(st, SessionStatus::Timeout | SessionStatus::Unreachable) {
+                let rest = Deadline::from_secs(Some((budget - t0.elapsed().as_secs_f64()).max(1e-4)));
+                let exit = if goal_blocked { None } else { self.pocket_exit(target) };
+                let retry = match exit {
+                    Some(exit) => {
+                        target = exit;
+                        goal_blocked = true;
+                        self.goal_in_pocket = true;
+                        self.target = Some((version, exit, true));
+                        Some(1.0)
+                    }
+                    None => (st == SessionStatus::Timeout).then_some(3.0),
+                };
+                if let Some(w) = retry {
+                    let (f2, s2, n2) = self.search(position, target, &rest, w);
+                    if s2 != SessionStatus::Timeout || exit.is_some() {
+                        (found, st) = (f2, s2);
+                    }
+                    n += n2;
+                }
+            }
             expansions = n;
             searches = 1;
             self.stats.searches += 1;
@@ -633,9 +724,9 @@ impl FlightSession {
         sv * sv / 3.0 // v^2 / (2 a) twice, for a = 3 m/s^2
     }
 
-    /// One search from `position` to `target`: the path (position first) and its status,
+    /// One search from `position` to `target` with heuristic weight `weight`: the path (position first) and its status,
     /// and the expansions.
-    fn search(&mut self, position: P3, target: P3, deadline: &Deadline) -> (Option<Vec<P3>>, SessionStatus, u64) {
+    fn search(&mut self, position: P3, target: P3, deadline: &Deadline, weight: f64) -> (Option<Vec<P3>>, SessionStatus, u64) {
         let m = &self.known.map;
         let mut start = m.cell(position);
         for k in 0..3 {
@@ -657,7 +748,7 @@ impl FlightSession {
         let win = Window::around(&self.known, start, self.half_cells, target);
         crate::session::window::reset_clear_cache(&mut self.clear_cache, win.len());
         let graph = WindowGraph::new(&win, &self.known, &self.clear_cache);
-        let limits = SearchLimits { heuristic_weight: 1.0, max_expansions: self.params.max_expansions, deadline: *deadline };
+        let limits = SearchLimits { heuristic_weight: weight, max_expansions: self.params.max_expansions, deadline: *deadline };
         let r = match self.astar.run(&graph, win.id(start), &limits) {
             Ok(r) => r,
             Err(_) => return (None, SessionStatus::Unreachable, 0),
