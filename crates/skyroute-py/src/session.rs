@@ -29,7 +29,9 @@ fn type_name(obj: &Bound<'_, PyAny>) -> String {
 /// ignored there).
 fn points_arg(field: &str, obj: &Bound<'_, PyAny>, dim: usize) -> skyroute_core::Result<Vec<P3>> {
     let expected = if dim == 2 { "an (N, 2) or (N, 3) float array" } else { "an (N, 3) float array" };
-    let arr = obj.cast::<PyUntypedArray>().map_err(|_| shape_err(field, expected, format!("an object of type {}", type_name(obj))))?;
+    let arr = obj
+        .cast::<PyUntypedArray>()
+        .map_err(|_| shape_err(field, expected, format!("an object of type {}", type_name(obj))))?;
     let shape = arr.shape().to_vec();
     let cols_ok = shape.len() == 2 && (shape[1] == 3 || (dim == 2 && shape[1] == 2));
     if !cols_ok {
@@ -37,7 +39,10 @@ fn points_arg(field: &str, obj: &Bound<'_, PyAny>, dim: usize) -> skyroute_core:
     }
     let a = obj
         .extract::<numpy::PyReadonlyArray2<f64>>()
-        .or_else(|_| obj.extract::<numpy::PyReadonlyArray2<f32>>().map(|a| a.as_array().mapv(f64::from).into_pyarray(obj.py()).readonly()))
+        .or_else(|_| {
+            obj.extract::<numpy::PyReadonlyArray2<f32>>()
+                .map(|a| a.as_array().mapv(f64::from).into_pyarray(obj.py()).readonly())
+        })
         .map_err(|_| shape_err(field, expected, format!("dtype {}", arr.dtype())))?;
     let v = a.as_array();
     Ok(v.rows().into_iter().map(|r| [r[0], r[1], if r.len() > 2 && dim == 3 { r[2] } else { 0.0 }]).collect())
@@ -56,7 +61,11 @@ fn point_arg(field: &str, v: &[f64], dim: usize) -> skyroute_core::Result<P3> {
 }
 
 /// The plan JSON as a dict with `path` an `(N, dim)` array.
-fn plan_to_dict<'py>(py: Python<'py>, plan: &Plan, scenario: Option<&serde_json::Value>) -> PyResult<Bound<'py, PyDict>> {
+fn plan_to_dict<'py>(
+    py: Python<'py>,
+    plan: &Plan,
+    scenario: Option<&serde_json::Value>,
+) -> PyResult<Bound<'py, PyDict>> {
     let text = plan.to_json_with(scenario);
     let d = py.import("json")?.call_method1("loads", (text,))?.cast_into::<PyDict>()?;
     d.set_item("path", path_array(py, &plan.path.points, plan.dim.clamp(2, 3)))?;
@@ -93,7 +102,13 @@ impl PySession {
     /// Inserts an `(N, 3)` array of points measured from `origin`, clipped at `max_range`
     /// (default: the sensor range).
     #[pyo3(signature = (points, origin, max_range=None))]
-    fn insert_points(&mut self, py: Python<'_>, points: &Bound<'_, PyAny>, origin: Vec<f64>, max_range: Option<f64>) -> PyResult<()> {
+    fn insert_points(
+        &mut self,
+        py: Python<'_>,
+        points: &Bound<'_, PyAny>,
+        origin: Vec<f64>,
+        max_range: Option<f64>,
+    ) -> PyResult<()> {
         let dim = self.dim;
         let pts = points_arg("points", points, dim).map_err(|e| to_py(py, e))?;
         let o = point_arg("origin", &origin, dim).map_err(|e| to_py(py, e))?;
@@ -120,7 +135,9 @@ impl PySession {
     ) -> PyResult<()> {
         let err = |e| to_py(py, e);
         let expected = "an (H, W) float32 or float64 array";
-        let arr = depth.cast::<PyUntypedArray>().map_err(|_| err(shape_err("depth", expected, format!("an object of type {}", type_name(depth)))))?;
+        let arr = depth
+            .cast::<PyUntypedArray>()
+            .map_err(|_| err(shape_err("depth", expected, format!("an object of type {}", type_name(depth)))))?;
         if arr.ndim() != 2 || arr.shape().contains(&0) {
             return Err(err(shape_err("depth", expected, format!("shape {:?}", arr.shape()))));
         }
@@ -138,7 +155,13 @@ impl PySession {
                 std::array::from_fn(|i| std::array::from_fn(|j| v[[i, j]]))
             }
             Ok(a) => return Err(err(shape_err("pose", "a 4 x 4 float array", format!("shape {:?}", a.shape())))),
-            Err(_) => return Err(err(shape_err("pose", "a 4 x 4 float array", format!("an object of type {}", type_name(pose))))),
+            Err(_) => {
+                return Err(err(shape_err(
+                    "pose",
+                    "a 4 x 4 float array",
+                    format!("an object of type {}", type_name(pose)),
+                )))
+            }
         };
         let range = max_range.unwrap_or(self.inner.sensor_range());
         let s = &mut self.inner;
@@ -151,7 +174,12 @@ impl PySession {
 
     /// Plans from `position` (with `velocity` when known); the plan JSON as a dict.
     #[pyo3(signature = (position, velocity=None))]
-    fn replan<'py>(&mut self, py: Python<'py>, position: Vec<f64>, velocity: Option<Vec<f64>>) -> PyResult<Bound<'py, PyDict>> {
+    fn replan<'py>(
+        &mut self,
+        py: Python<'py>,
+        position: Vec<f64>,
+        velocity: Option<Vec<f64>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
         let dim = self.dim;
         let p = point_arg("position", &position, dim).map_err(|e| to_py(py, e))?;
         let v = velocity.map(|v| point_arg("velocity", &v, dim)).transpose().map_err(|e| to_py(py, e))?;

@@ -170,9 +170,15 @@ pub fn depth_scan(depth: &[f32], width: usize, pose: &Pose, k: &Intrinsics, max_
         let len = norm(dir);
         if d.is_infinite() || d * len >= max_range {
             let s = max_range / len;
-            out.push(([pose.position[0] + dir[0] * s, pose.position[1] + dir[1] * s, pose.position[2] + dir[2] * s], false));
+            out.push((
+                [pose.position[0] + dir[0] * s, pose.position[1] + dir[1] * s, pose.position[2] + dir[2] * s],
+                false,
+            ));
         } else {
-            out.push(([pose.position[0] + dir[0] * d, pose.position[1] + dir[1] * d, pose.position[2] + dir[2] * d], true));
+            out.push((
+                [pose.position[0] + dir[0] * d, pose.position[1] + dir[1] * d, pose.position[2] + dir[2] * d],
+                true,
+            ));
         }
     }
 }

@@ -213,10 +213,7 @@ mod tests {
 
     /// The nearest occupied cell by brute force, squared, capped.
     fn brute(occ: &[Cell], c: Cell, cap: i32) -> Option<i32> {
-        occ.iter()
-            .map(|s| (0..3).map(|k| (s[k] - c[k]) * (s[k] - c[k])).sum::<i32>())
-            .filter(|&d| d <= cap * cap)
-            .min()
+        occ.iter().map(|s| (0..3).map(|k| (s[k] - c[k]) * (s[k] - c[k])).sum::<i32>()).filter(|&d| d <= cap * cap).min()
     }
 
     fn check(m: &OccupancyMap, df: &DistanceField) -> (usize, usize) {
@@ -232,7 +229,10 @@ mod tests {
                     if want != got {
                         off += 1;
                         // Site propagation may miss the nearest site by a little, never more.
-                        let (w, g) = (want.map_or(cap as f64, |v| (v as f64).sqrt()), got.map_or(cap as f64, |v| (v as f64).sqrt()));
+                        let (w, g) = (
+                            want.map_or(cap as f64, |v| (v as f64).sqrt()),
+                            got.map_or(cap as f64, |v| (v as f64).sqrt()),
+                        );
                         assert!(g >= w - 1e-9 && g - w < 0.5, "{c:?}: field {got:?}, brute force {want:?}");
                     }
                 }

@@ -272,7 +272,8 @@ impl FlightSession {
         if cells > 4.0e12 {
             return Err(Error::param("resolution_m", res, "gives more than 4e12 cells over the world's bounds"));
         }
-        let mp = MapParams { resolution_m: res, max_blocks: params.max_blocks, keep_radius_m: keep, ..MapParams::default() };
+        let mp =
+            MapParams { resolution_m: res, max_blocks: params.max_blocks, keep_radius_m: keep, ..MapParams::default() };
         let known = Known::new(w.dim, lo, hi, mp, scn.uav.inflation(), params.max_distance_m);
         Ok(FlightSession {
             dim: w.dim,
@@ -364,7 +365,15 @@ impl FlightSession {
     /// Inserts a `width` x `height` depth image (row-major, metres along the optical
     /// axis; see [`crate::session::depth`]) taken from `pose`. Errors name the argument:
     /// `depth` of the wrong length, `pose` outside the bounds, `fx` ... `cy`, `max_range`.
-    pub fn insert_depth(&mut self, depth: &[f32], width: usize, height: usize, pose: &Pose, k: &Intrinsics, max_range: f64) -> Result<()> {
+    pub fn insert_depth(
+        &mut self,
+        depth: &[f32],
+        width: usize,
+        height: usize,
+        pose: &Pose,
+        k: &Intrinsics,
+        max_range: f64,
+    ) -> Result<()> {
         if width == 0 || height == 0 || depth.len() != width * height {
             return Err(Error::Shape {
                 field: "depth".into(),
@@ -375,7 +384,9 @@ impl FlightSession {
         let k = Intrinsics::new(k.fx, k.fy, k.cx, k.cy)?;
         if let Err(e) = self.known.map.check_scan(pose.position, max_range) {
             return Err(match e.field().as_str() {
-                "origin" => Error::invalid("pose", &pose.position[..self.dim], "its position is outside the world bounds"),
+                "origin" => {
+                    Error::invalid("pose", &pose.position[..self.dim], "its position is outside the world bounds")
+                }
                 _ => e,
             });
         }
@@ -481,16 +492,15 @@ impl FlightSession {
     /// when the clear cells around the goal reach beyond [`POCKET_CELLS`].
     fn pocket_exit(&self, goal: P3) -> Option<P3> {
         let m = &self.known.map;
-        let mut g = m.cell(goal);
-        for k in 0..3 {
-            g[k] = g[k].clamp(0, m.cells()[k] - 1);
-        }
+        let g = m.clamp_cell(m.cell(goal));
         if !self.known.cell_clear(g) {
             return None;
         }
         let key = |c: Cell| (c[0] as u64) | ((c[1] as u64) << 21) | ((c[2] as u64) << 42);
-        let mut pocket: std::collections::HashSet<u64, std::hash::BuildHasherDefault<crate::session::blocks::KeyHasher>> =
-            Default::default();
+        let mut pocket: std::collections::HashSet<
+            u64,
+            std::hash::BuildHasherDefault<crate::session::blocks::KeyHasher>,
+        > = Default::default();
         let mut queue = std::collections::VecDeque::from([g]);
         pocket.insert(key(g));
         let zs: &[i32] = if self.dim == 2 { &[0] } else { &[-1, 0, 1] };
@@ -602,7 +612,8 @@ impl FlightSession {
         let improve = self.since_search >= self.params.improve_every && version != self.searched_version;
         let need = !kept_ok || (improve && !settled);
 
-        let mut chosen: Option<(Vec<P3>, SessionStatus)> = if kept_ok { kept.clone().map(|p| (p, kept_status)) } else { None };
+        let mut chosen: Option<(Vec<P3>, SessionStatus)> =
+            if kept_ok { kept.clone().map(|p| (p, kept_status)) } else { None };
         if need {
             let reason = if kept.is_none() {
                 "no path"
@@ -650,7 +661,8 @@ impl FlightSession {
                 Some(path) => {
                     let adopt = match &chosen {
                         Some((old, _)) if st == SessionStatus::Tracking || st == SessionStatus::GoalBlocked => {
-                            let (lo, ln) = (polyline_length(old), polyline_length(&path) + self.turn_penalty(&path, velocity));
+                            let (lo, ln) =
+                                (polyline_length(old), polyline_length(&path) + self.turn_penalty(&path, velocity));
                             ln < lo * (1.0 - self.params.hysteresis) - self.params.hysteresis_m
                         }
                         Some(_) => false,
@@ -694,10 +706,21 @@ impl FlightSession {
         };
         if searches > 0 {
             let note = match st {
-                SessionStatus::GoalBlocked => Some((EventKind::NoPath, "the goal is inside a known obstacle's clearance: flying to the nearest clear point")),
-                SessionStatus::Unreachable => Some((EventKind::NoPath, "no path reaches the goal on what is known: flying to the nearest reachable point")),
-                SessionStatus::StartBlocked => Some((EventKind::Infeasible, "the UAV is inside a newly seen obstacle's clearance: leaving by the nearest clear cell")),
-                SessionStatus::Timeout => Some((EventKind::Timeout, "the search ran out of time: the best path so far")),
+                SessionStatus::GoalBlocked => Some((
+                    EventKind::NoPath,
+                    "the goal is inside a known obstacle's clearance: flying to the nearest clear point",
+                )),
+                SessionStatus::Unreachable => Some((
+                    EventKind::NoPath,
+                    "no path reaches the goal on what is known: flying to the nearest reachable point",
+                )),
+                SessionStatus::StartBlocked => Some((
+                    EventKind::Infeasible,
+                    "the UAV is inside a newly seen obstacle's clearance: leaving by the nearest clear cell",
+                )),
+                SessionStatus::Timeout => {
+                    Some((EventKind::Timeout, "the search ran out of time: the best path so far"))
+                }
                 _ => None,
             };
             if let Some((kind, text)) = note {
@@ -726,12 +749,15 @@ impl FlightSession {
 
     /// One search from `position` to `target` with heuristic weight `weight`: the path (position first) and its status,
     /// and the expansions.
-    fn search(&mut self, position: P3, target: P3, deadline: &Deadline, weight: f64) -> (Option<Vec<P3>>, SessionStatus, u64) {
+    fn search(
+        &mut self,
+        position: P3,
+        target: P3,
+        deadline: &Deadline,
+        weight: f64,
+    ) -> (Option<Vec<P3>>, SessionStatus, u64) {
         let m = &self.known.map;
-        let mut start = m.cell(position);
-        for k in 0..3 {
-            start[k] = start[k].clamp(0, m.cells()[k] - 1);
-        }
+        let mut start = m.clamp_cell(m.cell(position));
         let mut prefix = vec![position];
         let mut start_blocked = false;
         if !self.known.cell_clear(start) {
@@ -748,7 +774,8 @@ impl FlightSession {
         let win = Window::around(&self.known, start, self.half_cells, target);
         crate::session::window::reset_clear_cache(&mut self.clear_cache, win.len());
         let graph = WindowGraph::new(&win, &self.known, &self.clear_cache);
-        let limits = SearchLimits { heuristic_weight: weight, max_expansions: self.params.max_expansions, deadline: *deadline };
+        let limits =
+            SearchLimits { heuristic_weight: weight, max_expansions: self.params.max_expansions, deadline: *deadline };
         let r = match self.astar.run(&graph, win.id(start), &limits) {
             Ok(r) => r,
             Err(_) => return (None, SessionStatus::Unreachable, 0),
@@ -779,7 +806,15 @@ impl FlightSession {
         (Some(out), st, r.expansions)
     }
 
-    fn plan(&self, status: Status, path: Vec<P3>, events: Vec<Event>, expansions: u64, searches: u64, t0: Instant) -> Plan {
+    fn plan(
+        &self,
+        status: Status,
+        path: Vec<P3>,
+        events: Vec<Event>,
+        expansions: u64,
+        searches: u64,
+        t0: Instant,
+    ) -> Plan {
         let mut p = Plan::new("session", self.dim, status);
         p.source = vec![Source::Astar; path.len()];
         p.length = polyline_length(&path);

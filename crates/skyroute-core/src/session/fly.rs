@@ -162,7 +162,8 @@ pub fn fly(scn: &Scenario, p: &FlyParams) -> Result<FlightReport> {
     let mut tick = 0u64;
     while tick < max_ticks {
         tick += 1;
-        let pose = Pose::looking_along(pos, heading).unwrap_or(Pose::looking_along(pos, [1.0, 0.0, 0.0]).expect("unit x"));
+        let pose =
+            Pose::looking_along(pos, heading).unwrap_or(Pose::looking_along(pos, [1.0, 0.0, 0.0]).expect("unit x"));
         let t = Instant::now();
         render_depth(&w.obstacles, &pose, &k, p.width, p.height, range, &mut depth);
         report.render_s.push(t.elapsed().as_secs_f64());
@@ -216,7 +217,11 @@ pub fn fly(scn: &Scenario, p: &FlyParams) -> Result<FlightReport> {
             let lq = dist(from, seg[1]);
             if left < lq {
                 let s = left / lq;
-                q = [from[0] + s * (seg[1][0] - from[0]), from[1] + s * (seg[1][1] - from[1]), from[2] + s * (seg[1][2] - from[2])];
+                q = [
+                    from[0] + s * (seg[1][0] - from[0]),
+                    from[1] + s * (seg[1][1] - from[1]),
+                    from[2] + s * (seg[1][2] - from[2]),
+                ];
                 left = 0.0;
                 break;
             }

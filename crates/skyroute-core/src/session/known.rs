@@ -66,7 +66,13 @@ impl Known {
 
     /// Inserts checked endpoints (see `OccupancyMap::insert_checked`); the field is
     /// updated at once when `update_field`, else at the next [`Known::sync`].
-    pub(crate) fn insert_checked(&mut self, ends: impl Iterator<Item = (P3, bool)>, origin: P3, max_range: f64, update_field: bool) {
+    pub(crate) fn insert_checked(
+        &mut self,
+        ends: impl Iterator<Item = (P3, bool)>,
+        origin: P3,
+        max_range: f64,
+        update_field: bool,
+    ) {
         self.map.insert_checked(ends, origin, max_range);
         if update_field {
             self.sync();

@@ -192,6 +192,12 @@ impl OccupancyMap {
         [self.origin[0] + (c[0] as f64 + 0.5) * r, self.origin[1] + (c[1] as f64 + 0.5) * r, z]
     }
 
+    /// The cell of the bounds nearest `c` (each coordinate clamped).
+    #[inline]
+    pub fn clamp_cell(&self, c: Cell) -> Cell {
+        std::array::from_fn(|k| c[k].clamp(0, self.cells[k] - 1))
+    }
+
     /// True when `c` is inside the bounds.
     #[inline]
     pub fn in_bounds(&self, c: Cell) -> bool {
@@ -271,7 +277,7 @@ impl OccupancyMap {
 
     fn next_scan(&mut self) {
         self.scan = self.scan.wrapping_add(1).max(1);
-        if self.scan == 1 && self.blocks.len() > 0 {
+        if self.scan == 1 && !self.blocks.is_empty() {
             // 2^32 scans: restart the stamps (never in practice; kept correct).
             for &k in self.blocks.keys().to_vec().iter() {
                 if let Some(b) = self.blocks.get_mut(k) {

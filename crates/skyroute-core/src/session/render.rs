@@ -179,7 +179,15 @@ fn prism(o: P3, d: P3, v: &[[f64; 2]], height: Option<f64>) -> Option<f64> {
 /// Renders a `width` x `height` depth image (row-major, metres along the optical axis)
 /// of `shapes` seen from `pose` into `out`; a pixel with nothing within `max_range`
 /// along its ray reads `+inf` (no return).
-pub fn render_depth(shapes: &[Shape], pose: &Pose, k: &Intrinsics, width: usize, height: usize, max_range: f64, out: &mut Vec<f32>) {
+pub fn render_depth(
+    shapes: &[Shape],
+    pose: &Pose,
+    k: &Intrinsics,
+    width: usize,
+    height: usize,
+    max_range: f64,
+    out: &mut Vec<f32>,
+) {
     out.clear();
     out.reserve(width * height);
     let o = pose.position;

@@ -44,10 +44,7 @@ impl Window {
             open_faces[k] = [a > 0, b < cells[k] - 1];
         }
         // A goal on the upper bound lies in the last cell, not past it.
-        let mut gc = known.map.cell(goal);
-        for k in 0..3 {
-            gc[k] = gc[k].clamp(0, cells[k] - 1);
-        }
+        let gc = known.map.clamp_cell(known.map.cell(goal));
         let inside = (0..3).all(|k| gc[k] >= lo[k] && gc[k] < lo[k] + size[k]);
         Window { lo, size, goal, goal_cell: inside.then_some(gc), open_faces }
     }
@@ -95,7 +92,8 @@ impl Window {
     #[inline]
     fn on_open_face(&self, c: Cell) -> bool {
         (0..3).any(|k| {
-            (self.open_faces[k][0] && c[k] == self.lo[k]) || (self.open_faces[k][1] && c[k] == self.lo[k] + self.size[k] - 1)
+            (self.open_faces[k][0] && c[k] == self.lo[k])
+                || (self.open_faces[k][1] && c[k] == self.lo[k] + self.size[k] - 1)
         })
     }
 }
