@@ -69,7 +69,7 @@ def test_replan_goes_round_a_seen_wall_and_keeps_a_clear_path() -> None:
     assert 36 < p.length < 40
     # Every leg keeps the UAV's clearance from the occupied cells.
     clear_m = s.stats()["clear_m"]
-    for a, b in zip(p.path[:-1], p.path[1:]):
+    for a, b in zip(p.path[:-1], p.path[1:], strict=True):
         t = np.linspace(0, 1, 50)[:, None]
         assert s.clearance(a + t * (b - a)).min() >= clear_m - 1e-9
     # Hysteresis: nothing new seen, the path is kept with no search.
@@ -94,7 +94,10 @@ def test_a_goal_inside_a_seen_obstacle_gives_a_clear_status_and_holds() -> None:
 def test_an_enclosed_uav_is_unreachable_once_not_a_search_per_call() -> None:
     s = corridor()
     pts = [wall(6.5, 0, 19), wall(14.5, 0, 19)]
-    pts += [np.array([[x + 0.5, y, z + 0.5] for x in range(6, 15) for z in range(10)]) for y in (0.5, 19.5)]
+    pts += [
+        np.array([[x + 0.5, y, z + 0.5] for x in range(6, 15) for z in range(10)])
+        for y in (0.5, 19.5)
+    ]
     s.insert_points(np.vstack(pts), [10.5, 10.5, 5.5], 30)
     p = s.replan([10.5, 10.5, 5.5])
     assert (p.status, s.status) == ("approximate", "unreachable")
@@ -129,17 +132,37 @@ def test_bad_input_is_a_typed_error_naming_the_argument() -> None:
     pose = look_along([2, 10, 5], [1, 0, 0])
     depth = np.ones((6, 8), dtype=np.float32)
     cases = [
-        (lambda: s.insert_points([[1, 2, 3], [1, np.nan, 3]], [2, 10, 5]), skyroute.InvalidValueError, "points[1]"),
+        (
+            lambda: s.insert_points([[1, 2, 3], [1, np.nan, 3]], [2, 10, 5]),
+            skyroute.InvalidValueError,
+            "points[1]",
+        ),
         (lambda: s.insert_points(np.ones((4, 2)), [2, 10, 5]), skyroute.ShapeError, "points"),
-        (lambda: s.insert_depth(depth.astype(np.int32), pose, fx, fy, cx, cy), skyroute.ShapeError, "depth"),
+        (
+            lambda: s.insert_depth(depth.astype(np.int32), pose, fx, fy, cx, cy),
+            skyroute.ShapeError,
+            "depth",
+        ),
         (lambda: s.insert_depth(depth.ravel(), pose, fx, fy, cx, cy), skyroute.ShapeError, "depth"),
-        (lambda: s.insert_depth(depth, look_along([99, 10, 5], [1, 0, 0]), fx, fy, cx, cy), skyroute.InvalidValueError, "pose"),
+        (
+            lambda: s.insert_depth(depth, look_along([99, 10, 5], [1, 0, 0]), fx, fy, cx, cy),
+            skyroute.InvalidValueError,
+            "pose",
+        ),
         (lambda: s.insert_depth(depth, np.eye(3), fx, fy, cx, cy), skyroute.ShapeError, "pose"),
-        (lambda: s.insert_depth(depth, pose * 2 + np.eye(4), fx, fy, cx, cy), skyroute.InvalidValueError, "pose"),
+        (
+            lambda: s.insert_depth(depth, pose * 2 + np.eye(4), fx, fy, cx, cy),
+            skyroute.InvalidValueError,
+            "pose",
+        ),
         (lambda: s.insert_depth(depth, pose, 0.0, fy, cx, cy), skyroute.InvalidValueError, "fx"),
         (lambda: s.insert_depth(depth, pose, fx, -1.0, cx, cy), skyroute.InvalidValueError, "fy"),
         (lambda: s.replan([np.nan, 1, 1]), skyroute.InvalidValueError, "position"),
-        (lambda: Session(skyroute.loads_scenario(CORRIDOR), windowm=3), skyroute.ParameterError, None),
+        (
+            lambda: Session(skyroute.loads_scenario(CORRIDOR), windowm=3),
+            skyroute.ParameterError,
+            None,
+        ),
     ]
     for call, cls, field in cases:
         with pytest.raises(cls) as e:
@@ -150,7 +173,21 @@ def test_bad_input_is_a_typed_error_naming_the_argument() -> None:
 
 def test_fly_reaches_the_goal_with_no_collision_and_records_the_flight(tmp_path: Path) -> None:
     out = tmp_path / "flight.json"
-    rc = main(["fly", "paper-3d", "--size", "48x36", "--fov", "90x60", "--rate", "10", "--out", str(out), "--json"])
+    rc = main(
+        [
+            "fly",
+            "paper-3d",
+            "--size",
+            "48x36",
+            "--fov",
+            "90x60",
+            "--rate",
+            "10",
+            "--out",
+            str(out),
+            "--json",
+        ]
+    )
     assert rc == 0
     plan = skyroute.Plan.from_json(out.read_text())
     assert plan.status == "exact" and plan.planner == "session"

@@ -51,9 +51,7 @@ SESSION_STATUSES = (
 )
 
 
-def look_along(
-    position: Sequence[float], forward: Sequence[float]
-) -> npt.NDArray[np.float64]:
+def look_along(position: Sequence[float], forward: Sequence[float]) -> npt.NDArray[np.float64]:
     """The 4 x 4 camera-to-world pose of a level camera at ``position`` looking along
     ``forward`` (optical frame: x right, y down, z forward).
 
@@ -112,7 +110,7 @@ class Session:
     def insert_points(
         self,
         points: npt.ArrayLike,
-        origin: Sequence[float],
+        origin: npt.ArrayLike,
         max_range: float | None = None,
     ) -> None:
         """Inserts an ``(N, 3)`` array of points in the world frame measured from the
@@ -120,7 +118,7 @@ class Session:
         only clear up to it. A NaN names ``points[i]``; an origin outside the bounds
         names ``origin`` (:class:`~skyroute.InvalidValueError`); a wrong shape is a
         :class:`~skyroute.ShapeError` naming ``points``."""
-        self._s.insert_points(_array(points), [float(v) for v in origin], max_range)
+        self._s.insert_points(_array(points), _point(origin), max_range)
 
     def insert_depth(
         self,
@@ -138,19 +136,15 @@ class Session:
         intrinsics in pixels (:func:`intrinsics_from_fov`). Errors name the argument:
         ``depth`` (dtype, shape), ``pose`` (not a rotation, outside the bounds), ``fx``,
         ``fy`` (<= 0), ``cx``, ``cy``, ``max_range``."""
-        self._s.insert_depth(
-            depth, np.asarray(pose, dtype=np.float64), fx, fy, cx, cy, max_range
-        )
+        self._s.insert_depth(depth, np.asarray(pose, dtype=np.float64), fx, fy, cx, cy, max_range)
 
-    def replan(
-        self, position: Sequence[float], velocity: Sequence[float] | None = None
-    ) -> Plan:
+    def replan(self, position: Sequence[float], velocity: Sequence[float] | None = None) -> Plan:
         """The plan from ``position`` to the goal on what is known (see
         :attr:`status` for what it means): status ``exact`` (to the goal),
         ``approximate`` (to the nearest clear or reachable point), ``timeout`` (the
         best path so far, within ``deadline_s``) or ``infeasible``."""
-        vel = None if velocity is None else [float(v) for v in velocity]
-        return Plan(self._s.replan([float(v) for v in position], vel), scenario=None)
+        vel = None if velocity is None else _point(velocity)
+        return Plan(self._s.replan(_point(position), vel), scenario=None)
 
     def clearance(self, points: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """The known map's clearance at each point of an ``(N, 3)`` array: the distance
@@ -162,9 +156,9 @@ class Session:
         leave it to the next replan or clearance query)."""
         self._s.update_field()
 
-    def set_goal(self, goal: Sequence[float]) -> None:
+    def set_goal(self, goal: npt.ArrayLike) -> None:
         """Sets a new goal (the kept path is dropped)."""
-        self._s.set_goal([float(v) for v in goal])
+        self._s.set_goal(_point(goal))
 
     @property
     def status(self) -> str:
@@ -192,3 +186,8 @@ def _array(points: npt.ArrayLike) -> Any:
     if isinstance(points, np.ndarray):
         return points
     return np.asarray(points, dtype=np.float64)
+
+
+def _point(p: npt.ArrayLike) -> list[float]:
+    """A point argument as a list of floats (its length is checked by the core)."""
+    return [float(v) for v in np.asarray(p, dtype=np.float64).ravel()]

@@ -203,7 +203,9 @@ def fly_bench(worlds: int, first_seed: int = 1, workers: int = 2) -> dict[str, A
     reached = [r for r in solvable if r["reached"]]
     ratios = [r["length_m"] / r["optimum_m"] for r in reached if r["optimum_m"] > 0]
     replan = [t * 1e3 for r in runs for t in r["replan_s"]]
-    searched = [t * 1e3 for r in runs for t, s in zip(r["replan_s"], r["searched"]) if s]
+    searched = [
+        t * 1e3 for r in runs for t, s in zip(r["replan_s"], r["searched"], strict=True) if s
+    ]
     failed = [
         {k: r[k] for k in ("seed", "status", "session_status", "collisions")}
         for r in solvable
