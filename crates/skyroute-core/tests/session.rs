@@ -183,3 +183,27 @@ fn fly_refuses_a_2d_world_with_a_typed_error() {
     let scn = scenario("paper-2d.toml");
     assert_eq!(fly(&scn, &small()).unwrap_err().field(), "world.dim");
 }
+
+#[test]
+fn a_known_obstacle_beyond_the_window_is_not_flown_through() {
+    let scn = toml(
+        r#"
+        [world]
+        bounds = [[0, 120], [0, 120]]
+        [mission]
+        start = [1, 1]
+        goal = [100, 100]
+    "#,
+    );
+    let params = SessionParams { window_m: Some(30.0), ..SessionParams::default() };
+    let mut s = FlightSession::new(&scn, &params).unwrap();
+    // A wall seen from afar, outside the window round the start: the straight lines from
+    // most of the window's faces to the goal cross it, those from its upper left do not.
+    let wall: Vec<[f64; 3]> = (50..=90).map(|x| [x as f64 + 0.5, 60.5, 0.0]).collect();
+    s.insert_points(&wall, [60.0, 40.0, 0.0], 60.0).unwrap();
+    let p = s.replan([1.0, 1.0, 0.0], None).unwrap();
+    assert_eq!(p.status, Status::Exact);
+    for w in p.path.points.windows(2) {
+        assert!(s.known().segment_clear(w[0], w[1]), "a leg crosses the known wall: {w:?}");
+    }
+}

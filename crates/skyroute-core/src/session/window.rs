@@ -1,9 +1,11 @@
 //! The graph a replan searches: the lattice of map cells in a box around the UAV (the
 //! *window*), 26-connected (8 in 2D), cells that are not clear left out, plus one virtual
-//! goal node. The goal's cell links to it at the distance from its centre to the goal; when the goal lies outside the
-//! window, every cell of the window's faces that are not world bounds links to it at the
-//! straight-line distance to the goal (what lies beyond the window is unknown, so free:
-//! the optimistic assumption). The heuristic, the distance to the goal, is consistent.
+//! goal node. The goal's cell links to it at the distance from its centre to the goal;
+//! when the goal lies outside the window, every cell of the window's faces that are not
+//! world bounds links to it at the straight-line distance to the goal (what lies beyond
+//! the window is unknown, so free: the optimistic assumption), plus a penalty when that
+//! straight line crosses a known obstacle within two window widths (so a face with a
+//! clear way on wins). The heuristic, the distance to the goal, is consistent.
 //!
 //! The window bounds the search (and the engine's buffers) whatever the world's size: a
 //! 10 km flight searches a box of `2 * window_m` around the UAV, not the world.
@@ -148,6 +150,31 @@ impl<'a> WindowGraph<'a> {
     }
 }
 
+impl WindowGraph<'_> {
+    /// True when the straight link from face cell `c` towards the goal crosses no
+    /// occupied cell's clearance over its first two window widths (what lies beyond is
+    /// forgotten or never seen); sampled a cell apart: a soft test, for the link's cost.
+    fn link_known_clear(&self, c: Cell) -> bool {
+        let a = self.known.map.center(c);
+        let g = self.win.goal;
+        let r = self.known.map.resolution();
+        let d = dist(a, g);
+        let reach = d.min(2.0 * self.win.size.iter().copied().max().unwrap_or(1) as f64 * r);
+        let n = (reach / r).ceil() as usize;
+        (1..=n).all(|i| {
+            let t = (i as f64 * r).min(reach) / d;
+            self.known.point_clear([a[0] + t * (g[0] - a[0]), a[1] + t * (g[1] - a[1]), a[2] + t * (g[2] - a[2])])
+        })
+    }
+
+    /// What a face link that crosses a known obstacle costs on top of its length: two
+    /// window diagonals, so a face whose way to the goal is clear wins when there is one.
+    fn link_penalty(&self) -> f64 {
+        let r = self.known.map.resolution();
+        2.0 * r * self.win.size.iter().map(|&n| (n as f64) * (n as f64)).sum::<f64>().sqrt()
+    }
+}
+
 impl Graph for WindowGraph<'_> {
     fn num_nodes(&self) -> usize {
         self.win.len() + 1
@@ -172,8 +199,11 @@ impl Graph for WindowGraph<'_> {
             return;
         }
         let c = self.win.cell(node);
-        if self.win.goal_cell == Some(c) || (self.win.goal_cell.is_none() && self.win.on_open_face(c)) {
+        if self.win.goal_cell == Some(c) {
             visit(self.win.goal_id(), self.heuristic(node));
+        } else if self.win.goal_cell.is_none() && self.win.on_open_face(c) {
+            let h = self.heuristic(node);
+            visit(self.win.goal_id(), if self.link_known_clear(c) { h } else { h + self.link_penalty() });
         }
         for &(d, len) in &self.moves {
             let n = [c[0] + d[0], c[1] + d[1], c[2] + d[2]];
