@@ -6,9 +6,9 @@
 //! end). Every move is checked against the truth: a move that brings the UAV's body
 //! (`uav.radius`) into an obstacle counts as a collision.
 //!
-//! The flight ends at the goal, when the UAV has held still for two seconds (a goal
-//! inside an obstacle or unreachable: the session's status says which), or at
-//! `max_time_s`. The flown path becomes a plan (planner `session`) with the session's
+//! The flight ends at the goal, when the UAV has held still for two seconds on a settled
+//! answer (a goal inside an obstacle or unreachable: the session's status says which; a
+//! search that ran out of time is retried while the UAV hovers), or at `max_time_s`. The flown path becomes a plan (planner `session`) with the session's
 //! events and goes through the same post-processing and final verification as every
 //! plan ([`crate::planners::post::finish`]).
 //!
@@ -196,7 +196,9 @@ pub fn fly(scn: &Scenario, p: &FlyParams) -> Result<FlightReport> {
             held += 1;
             speed = 0.0;
             vel = [0.0; 3];
-            if held >= hold_ticks {
+            // A settled answer (goal blocked, unreachable) ends the flight after two
+            // seconds of holding; a search that ran out of time is retried.
+            if held >= hold_ticks && report.status != SessionStatus::Timeout {
                 break;
             }
             continue;
@@ -256,7 +258,7 @@ pub fn fly(scn: &Scenario, p: &FlyParams) -> Result<FlightReport> {
         Status::Collision
     } else if report.reached {
         Status::Exact
-    } else if held >= hold_ticks {
+    } else if held >= hold_ticks && report.status != SessionStatus::Timeout {
         Status::Approximate
     } else {
         let mut e = Event::new(tick, EventKind::Timeout);
