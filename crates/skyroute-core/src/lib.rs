@@ -39,6 +39,7 @@ pub mod resolved;
 // Being reworked on the `exact` branch (validity module): documented after that merge.
 pub mod scenario;
 pub mod search;
+pub mod session;
 // Being reworked on the `exact` branch (validity module): documented after that merge.
 pub mod sensing;
 // Being reworked on the `exact` branch (validity module): documented after that merge.
