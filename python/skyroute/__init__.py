@@ -31,7 +31,14 @@ from skyroute.errors import (
     UnknownKeyError,
     UnknownPlannerError,
 )
-from skyroute.grid import Grid, MovingAIProblem, astar, load_movingai, load_movingai_scenarios
+from skyroute.grid import (
+    Grid,
+    GridSearcher,
+    MovingAIProblem,
+    astar,
+    load_movingai,
+    load_movingai_scenarios,
+)
 from skyroute.plan import STATUSES, Plan
 from skyroute.scenario import Scenario, load_scenario, loads_scenario
 
@@ -42,6 +49,7 @@ __all__ = [
     "FileError",
     "GeoDataError",
     "Grid",
+    "GridSearcher",
     "InvalidValueError",
     "MemoryBudgetError",
     "MissingExtraError",

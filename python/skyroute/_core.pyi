@@ -96,4 +96,39 @@ def astar(
     deadline_s: float | None = None,
     algorithm: str = "astar",
     max_memory_mb: float | None = None,
+    costs: Any = None,
 ) -> dict[str, Any]: ...
+
+class GridSearcher:
+    def __init__(
+        self,
+        occupancy: Any,
+        corner_cutting: bool = False,
+        costs: Any = None,
+        max_memory_mb: float | None = None,
+    ) -> None: ...
+    @property
+    def shape(self) -> list[int]: ...
+    @property
+    def corner_cutting(self) -> bool: ...
+    @property
+    def uniform(self) -> bool: ...
+    def resolve(self, algorithm: str) -> str: ...
+    def search(
+        self,
+        start: Sequence[int],
+        goal: Sequence[int],
+        algorithm: str = "auto",
+        heuristic_weight: float = 1.0,
+        max_expansions: int | None = None,
+        deadline_s: float | None = None,
+    ) -> dict[str, Any]: ...
+    def search_many(
+        self,
+        pairs: Any,
+        algorithm: str = "auto",
+        heuristic_weight: float = 1.0,
+        max_expansions: int | None = None,
+        deadline_s: float | None = None,
+        threads: int | None = None,
+    ) -> list[dict[str, Any]]: ...

@@ -59,6 +59,8 @@ class Plan:
     stats: dict[str, Any]
     events: list[dict[str, Any]]
     waypoints: npt.NDArray[np.float64]
+    #: A grid search's path as integer cell indices, ``(N, dim)`` (None for other plans).
+    cells: npt.NDArray[np.int64] | None
     timing: dict[str, Any] | None
     scenario: dict[str, Any] | None
 
@@ -81,6 +83,8 @@ class Plan:
         self.events = [dict(e) for e in data.get("events", [])]
         wp = np.asarray(data.get("waypoints", []), dtype=np.float64)
         self.waypoints = wp.reshape(-1, dim)
+        cells = data.get("cells")
+        self.cells = None if cells is None else np.asarray(cells, dtype=np.int64).reshape(-1, dim)
         timing = data.get("timing")
         self.timing = dict(timing) if timing else None
         self.scenario = dict(scn) if scn is not None else None

@@ -1,9 +1,8 @@
 //! Conversions at the edge: JSON values to Python objects, Python values to planner
 //! parameters, paths and occupancy grids to and from numpy arrays (one copy each way).
 
-use numpy::ndarray::{Array2, ArrayViewD, Ix2, Ix3, ShapeBuilder};
+use numpy::ndarray::{Array2, ShapeBuilder};
 use numpy::prelude::*;
-use numpy::{PyArrayDyn, PyUntypedArray};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyBytes, PyDict, PyFloat, PyInt, PyList, PySequence, PyString};
@@ -11,8 +10,6 @@ use serde_json::Value;
 use skyroute_core::geom::P3;
 use skyroute_core::grid::Grid;
 use skyroute_core::params::{ParamValue, Params};
-use skyroute_core::search::GridMap;
-use skyroute_core::termination::MemoryBudget;
 use skyroute_core::Error;
 
 /// A JSON value as plain Python objects (dict, list, float, int, str, bool, None).
@@ -100,76 +97,6 @@ pub fn occupancy_array(py: Python<'_>, mut g: Grid) -> PyResult<Bound<'_, PyAny>
     Ok(arr.into_pyarray(py).into_any())
 }
 
-/// The cells of a 2D/3D array indexed `[x, y(, z)]` in the grid's flat order, x fastest
-/// (`x + nx * (y + ny * z)`): the logical order of the array with its axes reversed,
-/// whatever its memory layout (fixed-dimension views keep the strided walk cheap).
-fn grid_order<T: Copy>(view: ArrayViewD<'_, T>, blocked: impl Fn(T) -> bool) -> Vec<bool> {
-    match view.ndim() {
-        2 => view.into_dimensionality::<Ix2>().map(|v| v.reversed_axes().iter().map(|&c| blocked(c)).collect()),
-        _ => view.into_dimensionality::<Ix3>().map(|v| v.reversed_axes().iter().map(|&c| blocked(c)).collect()),
-    }
-    .expect("the caller checked ndim")
-}
-
-/// Reads an occupancy argument: a 2D or 3D numpy array of bool or uint8 (non-zero =
-/// blocked), indexed `[x, y]` or `[x, y, z]`. Anything else is [`Error::Shape`] naming
-/// the argument.
-pub fn occupancy_grid(field: &str, obj: &Bound<'_, PyAny>) -> skyroute_core::Result<Grid> {
-    let shape_err = |expected: &str, got: String| Error::Shape { field: field.into(), expected: expected.into(), got };
-    let expected = "a 2D or 3D numpy array of bool or uint8";
-    let arr = obj.cast::<PyUntypedArray>().map_err(|_| {
-        let t = obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into());
-        shape_err(expected, format!("an object of type {t}"))
-    })?;
-    let ndim = arr.ndim();
-    let dtype = arr.dtype().to_string();
-    if ndim != 2 && ndim != 3 {
-        return Err(shape_err(expected, format!("a {ndim}D array of {dtype} with shape {:?}", arr.shape())));
-    }
-    if arr.shape().contains(&0) {
-        return Err(shape_err("a non-empty array", format!("shape {:?}", arr.shape())));
-    }
-    let mut size = [1usize; 3];
-    size[..ndim].copy_from_slice(arr.shape());
-    let mut g = Grid::with_budget(ndim, size, [0.0; 3], 1.0, &MemoryBudget::default(), field)?;
-    if let Ok(a) = arr.cast::<PyArrayDyn<bool>>() {
-        let ro = a.try_readonly().map_err(|e| shape_err(expected, e.to_string()))?;
-        g.blocked = grid_order(ro.as_array(), |v| v);
-    } else if let Ok(a) = arr.cast::<PyArrayDyn<u8>>() {
-        let ro = a.try_readonly().map_err(|e| shape_err(expected, e.to_string()))?;
-        g.blocked = grid_order(ro.as_array(), |v| v != 0);
-    } else {
-        return Err(shape_err(expected, format!("a {ndim}D array of {dtype}")));
-    }
-    Ok(g)
-}
-
-/// An occupancy argument prepared for searching. A C-contiguous array is read in its own
-/// (row-major) order straight into the search map, with no intermediate grid; any other
-/// layout goes through [`occupancy_grid`]. Same validation and errors as that function.
-pub fn occupancy_map(field: &str, obj: &Bound<'_, PyAny>) -> skyroute_core::Result<GridMap> {
-    if let Ok(arr) = obj.cast::<PyUntypedArray>() {
-        let shape = arr.shape().to_vec();
-        // `as_slice` also accepts Fortran order: only C order is row-major.
-        if (shape.len() == 2 || shape.len() == 3) && !shape.contains(&0) && arr.is_c_contiguous() {
-            if let Ok(a) = arr.cast::<PyArrayDyn<bool>>() {
-                if let Ok(ro) = a.try_readonly() {
-                    if let Ok(cells) = ro.as_slice() {
-                        return GridMap::from_row_major(&shape, cells, |b| b);
-                    }
-                }
-            } else if let Ok(a) = arr.cast::<PyArrayDyn<u8>>() {
-                if let Ok(ro) = a.try_readonly() {
-                    if let Ok(cells) = ro.as_slice() {
-                        return GridMap::from_row_major(&shape, cells, |v| v != 0);
-                    }
-                }
-            }
-        }
-    }
-    GridMap::new(&occupancy_grid(field, obj)?)
-}
-
 /// A short `repr` of a Python object for a message (at most 80 bytes).
 fn short_repr(obj: &Bound<'_, PyAny>) -> String {
     let r = obj.repr().map(|r| r.to_string()).unwrap_or_else(|_| "?".into());
@@ -202,48 +129,6 @@ pub fn count_arg(py: Python<'_>, field: &str, v: Option<&Bound<'_, PyAny>>) -> P
 /// A count argument (a seed) that must not be negative.
 pub fn count(field: &str, v: Option<i64>) -> skyroute_core::Result<Option<u64>> {
     v.map(|x| u64::try_from(x).map_err(|_| Error::invalid(field, x, "must be >= 0"))).transpose()
-}
-
-/// The shape of an occupancy argument, checked as [`occupancy_grid`] checks it (a 2D or
-/// 3D non-empty numpy array of bool or uint8), without reading its cells.
-pub fn occupancy_shape(field: &str, obj: &Bound<'_, PyAny>) -> skyroute_core::Result<Vec<usize>> {
-    let shape_err = |expected: &str, got: String| Error::Shape { field: field.into(), expected: expected.into(), got };
-    let expected = "a 2D or 3D numpy array of bool or uint8";
-    let arr = obj.cast::<PyUntypedArray>().map_err(|_| {
-        let t = obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into());
-        shape_err(expected, format!("an object of type {t}"))
-    })?;
-    let ndim = arr.ndim();
-    let dtype = arr.dtype().to_string();
-    if ndim != 2 && ndim != 3 {
-        return Err(shape_err(expected, format!("a {ndim}D array of {dtype} with shape {:?}", arr.shape())));
-    }
-    if arr.shape().contains(&0) {
-        return Err(shape_err("a non-empty array", format!("shape {:?}", arr.shape())));
-    }
-    if arr.cast::<PyArrayDyn<bool>>().is_err() && arr.cast::<PyArrayDyn<u8>>().is_err() {
-        return Err(shape_err(expected, format!("a {ndim}D array of {dtype}")));
-    }
-    Ok(arr.shape().to_vec())
-}
-
-/// Bytes a grid search on an occupancy array needs per (padded) node: the search map's
-/// byte and the search buffers (`u32` stamp, `f64` g, `u32` parent).
-pub const SEARCH_BYTES_PER_NODE: u64 = 17;
-
-/// Compares the memory a search on the occupancy array `obj` of `shape` needs with
-/// `budget`: [`SEARCH_BYTES_PER_NODE`] per padded node, plus a byte per node when the
-/// array is not C-contiguous (it is copied to a grid first).
-pub fn check_search_memory(
-    field: &str,
-    obj: &Bound<'_, PyAny>,
-    shape: &[usize],
-    budget: &MemoryBudget,
-) -> skyroute_core::Result<()> {
-    let padded = shape.iter().fold(1u128, |n, &s| n.saturating_mul(s as u128 + 2));
-    let contiguous = obj.cast::<PyUntypedArray>().is_ok_and(|a| a.is_c_contiguous());
-    let per_node = SEARCH_BYTES_PER_NODE + u64::from(!contiguous);
-    budget.check(field, &format!("a grid search on an array of shape {shape:?}"), padded, per_node)
 }
 
 /// A cell index argument (`start`, `goal`) of a grid of `shape`, checked before the

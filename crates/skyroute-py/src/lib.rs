@@ -5,16 +5,14 @@
 
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use skyroute_core::plan::{Plan, Source};
+use skyroute_core::plan::Plan;
 use skyroute_core::request::{resolve, Budgets};
-use skyroute_core::search::{GridAlgorithm, GridSearch, GridSearchOptions};
 use skyroute_core::termination::MemoryBudget;
-use std::cell::RefCell;
 use std::path::PathBuf;
-use std::time::Instant;
 
 mod convert;
 mod errors;
+mod grid;
 mod scenario;
 
 use convert::{params_from, path_array};
@@ -24,7 +22,11 @@ use scenario::PyScenario;
 /// The core's plan JSON (`Plan::to_json_with`, the resolved scenario under
 /// `"scenario"` when given) read as a dict by Python's `json.loads`, which keeps the
 /// core's key order; `path` then becomes an `(N, dim)` float64 array.
-fn plan_dict<'py>(py: Python<'py>, plan: &Plan, scenario: Option<&serde_json::Value>) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn plan_dict<'py>(
+    py: Python<'py>,
+    plan: &Plan,
+    scenario: Option<&serde_json::Value>,
+) -> PyResult<Bound<'py, PyDict>> {
     let text = plan.to_json_with(scenario);
     let d = py.import("json")?.call_method1("loads", (text,))?.cast_into::<PyDict>()?;
     d.set_item("path", path_array(py, &plan.path.points, plan.dim.clamp(2, 3)))?;
@@ -192,59 +194,6 @@ fn load_movingai_scenarios(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, 
     Ok(out)
 }
 
-thread_local! {
-    /// Search buffers reused by every `astar` call of a thread.
-    static GRID_SEARCH: RefCell<GridSearch> = RefCell::new(GridSearch::new());
-}
-
-/// Grid A* between two cells of an occupancy array (bool or uint8, indexed `[x, y]` or
-/// `[x, y, z]`, non-zero = blocked). Returns the plan dict; the path is in cell units.
-/// `algorithm="jps"` runs Jump Point Search instead (2D only; the same optimal cost, the
-/// full cell-by-cell path).
-///
-/// >>> import numpy as np, skyroute
-/// >>> d = skyroute._core.astar(np.zeros((3, 3), dtype=bool), [0, 0], [2, 2])
-/// >>> d["status"], d["path"].tolist()
-/// ('exact', [[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])
-#[pyfunction]
-#[pyo3(signature = (occupancy, start, goal, corner_cutting=false, heuristic_weight=1.0, max_expansions=None, deadline_s=None, algorithm="astar", max_memory_mb=None))]
-#[allow(clippy::too_many_arguments)]
-fn astar<'py>(
-    py: Python<'py>,
-    occupancy: &Bound<'py, PyAny>,
-    start: &Bound<'py, PyAny>,
-    goal: &Bound<'py, PyAny>,
-    corner_cutting: bool,
-    heuristic_weight: f64,
-    max_expansions: Option<&Bound<'py, PyAny>>,
-    deadline_s: Option<f64>,
-    algorithm: &str,
-    max_memory_mb: Option<f64>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let to_py = |e| errors::to_py(py, e);
-    let algorithm = GridAlgorithm::from_name(algorithm).map_err(to_py)?;
-    let max_expansions = convert::count_arg(py, "max_expansions", max_expansions)?;
-    let budget = MemoryBudget::from_mb(max_memory_mb).map_err(to_py)?;
-    // Arguments before allocation: the array's shape, start and goal, and the memory the
-    // search needs are checked before the array is converted.
-    let shape = convert::occupancy_shape("occupancy", occupancy).map_err(to_py)?;
-    let s = convert::cell(py, "start", start, &shape)?;
-    let g = convert::cell(py, "goal", goal, &shape)?;
-    convert::check_search_memory("occupancy", occupancy, &shape, &budget).map_err(to_py)?;
-    // The array is read once, in its own order, into the search map (no copy to a grid).
-    let map = convert::occupancy_map("occupancy", occupancy).map_err(to_py)?;
-    let dim = map.dim;
-    let opts = GridSearchOptions { corner_cutting, heuristic_weight, max_expansions, deadline_s };
-    let plan = guard(py, move || {
-        let t0 = Instant::now();
-        let found = GRID_SEARCH.with(|cell| map.search(algorithm, s, g, &opts, &mut cell.borrow_mut()))?;
-        let mut plan = Plan::from_search("astar", dim, Source::Astar, &found);
-        plan.stats.time_s = t0.elapsed().as_secs_f64();
-        Ok(plan)
-    })?;
-    plan_dict(py, &plan, None)
-}
-
 /// Panics inside the guard: lets the tests check that no panic crosses into Python.
 #[pyfunction]
 fn _panic_for_test(py: Python<'_>) -> PyResult<()> {
@@ -262,7 +211,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(apf_field, m)?)?;
     m.add_function(wrap_pyfunction!(load_movingai, m)?)?;
     m.add_function(wrap_pyfunction!(load_movingai_scenarios, m)?)?;
-    m.add_function(wrap_pyfunction!(astar, m)?)?;
+    m.add_function(wrap_pyfunction!(grid::astar, m)?)?;
+    m.add_class::<grid::PyGridSearcher>()?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     Ok(())
 }

@@ -1,5 +1,6 @@
-//! Which grid search a caller asks for by name: `"astar"` ([`GridMap::astar`]) or
-//! `"jps"` ([`GridMap::jps`]), the `algorithm` argument of `skyroute.astar`.
+//! Which grid search a caller asks for by name: `"astar"` ([`GridMap::astar`]),
+//! `"jps"` ([`GridMap::jps`]) or `"auto"` (Jump Point Search where it applies, A*
+//! elsewhere), the `algorithm` argument of `skyroute.astar` and `GridSearcher.search`.
 
 use super::grid_astar::{GridPath, GridSearch, GridSearchOptions};
 use super::lattice::GridMap;
@@ -10,8 +11,11 @@ use crate::error::{Error, Result};
 pub enum GridAlgorithm {
     /// A* ([`GridMap::astar`]).
     Astar,
-    /// Jump Point Search ([`GridMap::jps`], 2D only).
+    /// Jump Point Search ([`GridMap::jps`]).
     Jps,
+    /// Jump Point Search where the map supports it ([`GridMap::supports_jps`]) and the
+    /// costs are uniform, A* otherwise: the same optimal cost either way.
+    Auto,
 }
 
 impl GridAlgorithm {
@@ -26,12 +30,18 @@ impl GridAlgorithm {
         match name {
             "astar" => Ok(GridAlgorithm::Astar),
             "jps" => Ok(GridAlgorithm::Jps),
-            other => Err(Error::invalid("algorithm", other, "must be \"astar\" or \"jps\"")),
+            "auto" => Ok(GridAlgorithm::Auto),
+            other => Err(Error::invalid("algorithm", other, "must be \"auto\", \"astar\" or \"jps\"")),
         }
     }
 }
 
 impl GridMap {
+    /// True when [`GridMap::jps`] can search this map.
+    pub fn supports_jps(&self) -> bool {
+        self.dim == 2
+    }
+
     /// A pure-length search from `start` to `goal` with `algorithm`.
     pub fn search(
         &self,
@@ -44,6 +54,8 @@ impl GridMap {
         match algorithm {
             GridAlgorithm::Astar => self.astar(start, goal, opts, search),
             GridAlgorithm::Jps => self.jps(start, goal, opts, search),
+            GridAlgorithm::Auto if self.supports_jps() => self.jps(start, goal, opts, search),
+            GridAlgorithm::Auto => self.astar(start, goal, opts, search),
         }
     }
 }

@@ -246,6 +246,61 @@ impl GridMap {
             .map_err(Stop::into_error)
     }
 
+    /// Prepares a column-major (Fortran-order) occupancy array indexed `[x, y]` or
+    /// `[x, y, z]` (`shape` its shape, `cells` its elements in memory order, x fastest):
+    /// the grid's own order, read without a copy or a transposition. Resolution 1. This
+    /// is what a Fortran-ordered numpy array (the arrays `skyroute.load_movingai`
+    /// returns) gives a binding.
+    ///
+    /// ```
+    /// use skyroute_core::search::GridMap;
+    /// // occ[x][y] of a 3 x 2 array in column-major order: x fastest; (1, 0) blocked.
+    /// let occ = [0u8, 1, 0, 0, 0, 0];
+    /// let map = GridMap::from_col_major(&[3, 2], &occ, |v| v != 0).unwrap();
+    /// assert!(!map.is_free([1, 0, 0]) && map.is_free([0, 1, 0]) && !map.is_reversed());
+    /// ```
+    pub fn from_col_major<T: Copy>(shape: &[usize], cells: &[T], is_blocked: impl Fn(T) -> bool) -> Result<Self> {
+        let dim = shape.len();
+        if dim != 2 && dim != 3 {
+            return Err(Error::Shape {
+                field: "occupancy".into(),
+                expected: "a 2D or 3D array".into(),
+                got: format!("shape {shape:?}"),
+            });
+        }
+        let size = if dim == 3 { [shape[0], shape[1], shape[2]] } else { [shape[0], shape[1], 1] };
+        Self::from_flat(dim, size, 1.0, cells, is_blocked, false, "occupancy", &Deadline::never())
+            .map_err(Stop::into_error)
+    }
+
+    /// Per-node values on the map's padded layout: `cells` holds one value per grid cell
+    /// in the map's memory order (the order of the `cells` it was built from), `fill`
+    /// goes to the padding. Errors: a length other than the map's cell count
+    /// ([`Error::Shape`] naming `field`).
+    pub fn lay_out<T: Copy, U: Copy>(&self, field: &str, cells: &[T], fill: U, f: impl Fn(T) -> U) -> Result<Vec<U>> {
+        let size =
+            [self.lat.pdims[0] - 2, self.lat.pdims[1] - 2, if self.dim == 3 { self.lat.pdims[2] - 2 } else { 1 }];
+        let n: usize = size.iter().product();
+        if cells.len() != n {
+            return Err(Error::Shape {
+                field: field.into(),
+                expected: format!("{n} cells (an array of shape {:?})", &self.size[..self.dim]),
+                got: format!("{} cells", cells.len()),
+            });
+        }
+        let mut out = vec![fill; self.lat.len()];
+        for z in 0..size[2] {
+            for y in 0..size[1] {
+                let src = size[0] * (y + size[1] * z);
+                let dst = self.lat.row_start(y, z);
+                for (o, &c) in out[dst..dst + size[0]].iter_mut().zip(&cells[src..src + size[0]]) {
+                    *o = f(c);
+                }
+            }
+        }
+        Ok(out)
+    }
+
     /// `size` and `cells` in the search's own order (x fastest).
     #[allow(clippy::too_many_arguments)] // one private constructor behind three public ones
     fn from_flat<T: Copy>(

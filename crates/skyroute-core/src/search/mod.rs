@@ -9,22 +9,29 @@
 //!   Point Search and Theta*;
 //! - [`grid_astar`]: A* on a [`GridMap`] with pluggable edge costs ([`GridCosts`]);
 //! - [`jps`]: Jump Point Search on a 2D [`GridMap`];
-//! - [`algorithm`]: the choice between the two by name ([`GridAlgorithm`]).
+//! - [`algorithm`]: the choice between the two by name ([`GridAlgorithm`]);
+//! - [`cell_costs`]: per-cell traversal multipliers ([`CellCosts`]) as grid edge costs;
+//! - [`searcher`]: [`GridSearcher`], a grid prepared once for many queries, one at a time
+//!   or in parallel, with its buffers kept.
 //!
 //! The mission's edge costs live above, in [`crate::cost_edges`].
 
 pub mod algorithm;
+pub mod cell_costs;
 pub mod engine;
 pub mod graph;
 pub mod grid_astar;
 pub mod jps;
 pub mod lattice;
 mod links;
+pub mod searcher;
 
 pub use algorithm::GridAlgorithm;
+pub use cell_costs::CellCosts;
 pub use engine::{AStar, SearchLimits, SearchResult, SearchStatus};
 pub use graph::{Graph, NO_PARENT};
 pub use grid_astar::{
     grid_astar, EdgeCost, GridCosts, GridPath, GridSearch, GridSearchOptions, HeuristicScale, LengthCost,
 };
 pub use lattice::{GridMap, Lattice};
+pub use searcher::GridSearcher;
