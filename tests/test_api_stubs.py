@@ -41,7 +41,8 @@ def test_class_members_match() -> None:
     for cls_name, stub_members in members.items():
         cls = getattr(_core, cls_name)
         runtime = {n for n in vars(cls) if not n.startswith("__")}
-        assert stub_members == runtime, cls_name
+        # A constructor (`__new__`) is in the stub for the type checker, not in `vars`.
+        assert {n for n in stub_members if not n.startswith("__")} == runtime, cls_name
 
 
 def test_function_signatures_match() -> None:

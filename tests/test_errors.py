@@ -231,8 +231,8 @@ def test_unknown_key_names_the_key(text: str, key: str, line: int) -> None:
 @pytest.mark.parametrize(
     "occupancy",
     [
-        np.zeros((4, 4), dtype=np.float64),
-        np.zeros((4, 4), dtype=np.int64),
+        np.zeros((4, 4), dtype=np.complex128),
+        np.zeros((4, 4), dtype="U1"),
         np.zeros(16, dtype=bool),
         np.zeros((2, 2, 2, 2), dtype=bool),
         np.zeros((0, 4), dtype=bool),

@@ -100,13 +100,13 @@ def astar(
 ) -> dict[str, Any]: ...
 
 class GridSearcher:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         occupancy: Any,
         corner_cutting: bool = False,
         costs: Any = None,
         max_memory_mb: float | None = None,
-    ) -> None: ...
+    ) -> GridSearcher: ...
     @property
     def shape(self) -> list[int]: ...
     @property

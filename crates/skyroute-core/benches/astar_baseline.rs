@@ -17,8 +17,10 @@
 //!
 //! the worlds of `astar.rs` (`common/worlds.rs`). Each query runs `--reps` times (default
 //! 30) interleaved (skyroute, baseline, skyroute, ...) so that both see the same machine
-//! load; the table shows the median of each and the ratio skyroute / baseline (below 1:
-//! skyroute is faster), then one JSON line per grid. The costs are asserted equal (to the
+//! load; the table shows the median and the minimum of each, and their ratios skyroute /
+//! baseline (below 1: skyroute is faster; the minimum is the least disturbed by a loaded
+//! machine), then one JSON line per grid. `--only skyroute` or `--only baseline`
+//! times one side alone, for a profiler. The costs are asserted equal (to the
 //! `f32` key's rounding) before anything is timed.
 
 use skyroute_core::grid::Grid;
@@ -179,9 +181,16 @@ impl Baseline {
     }
 }
 
-fn median(v: &mut [f64]) -> f64 {
+/// The smallest finite value.
+fn min(v: &[f64]) -> f64 {
+    v.iter().copied().filter(|x| x.is_finite()).fold(f64::INFINITY, f64::min)
+}
+
+/// The median of the finite values (NaN when there are none).
+fn median(v: &mut Vec<f64>) -> f64 {
+    v.retain(|x| x.is_finite());
     v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
 fn main() {
@@ -192,11 +201,23 @@ fn main() {
         .and_then(|i| args.get(i + 1))
         .and_then(|v| v.parse().ok())
         .unwrap_or(30);
+    // `--only skyroute|baseline`: time one side alone (for a profiler).
+    let only = args.iter().position(|a| a == "--only").and_then(|i| args.get(i + 1)).cloned();
     let grids =
         [("2d_1000", worlds::random_world(2, 1000, 0.25, 1)), ("3d_128", worlds::random_world(3, 128, 0.20, 2))];
     println!(
-        "{:>8} {:>12} {:>12} {:>11} {:>11} {:>14} {:>14} {:>7}",
-        "grid", "cost", "base cost", "expansions", "base exp", "skyroute ms", "baseline ms", "ratio"
+        "{:>8} {:>12} {:>12} {:>11} {:>11} {:>14} {:>14} {:>7} {:>10} {:>10} {:>7}",
+        "grid",
+        "cost",
+        "base cost",
+        "expansions",
+        "base exp",
+        "skyroute ms",
+        "baseline ms",
+        "ratio",
+        "sky min",
+        "base min",
+        "ratio"
     );
     let mut json = Vec::new();
     for (name, g) in &grids {
@@ -212,26 +233,36 @@ fn main() {
         assert!((r.cost - bc).abs() <= 1e-6 * bc, "{name}: skyroute cost {} vs baseline {}", r.cost, bc);
         let (mut ts, mut tb) = (Vec::new(), Vec::new());
         for _ in 0..reps {
-            let t = Instant::now();
-            black_box(map.astar([0; 3], goal, &opts, &mut search).unwrap());
-            ts.push(t.elapsed().as_secs_f64());
-            let t = Instant::now();
-            black_box(base.search([0; 3], goal));
-            tb.push(t.elapsed().as_secs_f64());
+            if only.as_deref() != Some("baseline") {
+                let t = Instant::now();
+                black_box(map.astar([0; 3], goal, &opts, &mut search).unwrap());
+                ts.push(t.elapsed().as_secs_f64());
+            }
+            if only.as_deref() != Some("skyroute") {
+                let t = Instant::now();
+                black_box(base.search([0; 3], goal));
+                tb.push(t.elapsed().as_secs_f64());
+            }
         }
+        ts.push(f64::NAN);
+        tb.push(f64::NAN);
+        let (mins, minb) = (min(&ts) * 1e3, min(&tb) * 1e3);
         let (ms, mb) = (median(&mut ts) * 1e3, median(&mut tb) * 1e3);
         println!(
-            "{name:>8} {:>12.4} {bc:>12.4} {:>11} {bexp:>11} {ms:>14.3} {mb:>14.3} {:>6.2}x",
+            "{name:>8} {:>12.4} {bc:>12.4} {:>11} {bexp:>11} {ms:>14.3} {mb:>14.3} {:>6.2}x {mins:>10.3} {minb:>10.3} {:>6.2}x",
             r.cost,
             r.expansions,
-            ms / mb
+            ms / mb,
+            mins / minb
         );
         json.push(format!(
             "{{\"grid\":\"{name}\",\"cost\":{},\"baseline_cost\":{bc},\"expansions\":{},\"baseline_expansions\":{bexp},\
-             \"skyroute_ms\":{ms:.4},\"baseline_ms\":{mb:.4},\"ratio\":{:.4},\"reps\":{reps}}}",
+             \"skyroute_ms\":{ms:.4},\"baseline_ms\":{mb:.4},\"ratio\":{:.4},\"skyroute_min_ms\":{mins:.4},\
+             \"baseline_min_ms\":{minb:.4},\"ratio_min\":{:.4},\"reps\":{reps}}}",
             r.cost,
             r.expansions,
-            ms / mb
+            ms / mb,
+            mins / minb
         ));
     }
     for j in json {

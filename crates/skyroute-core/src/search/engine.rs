@@ -75,52 +75,126 @@ pub struct SearchResult {
 /// the larger-`g` tie-break keeps an open-space search on its path instead of expanding
 /// every node whose `f` happens to round a few ulps lower. 16 bits = a relative bucket of
 /// 2^-36 (1.5e-11): the returned path's cost is within that of the optimum.
-const F_KEY_MASK: u64 = !0xFFFF;
+const F_DROP_BITS: u32 = 16;
+/// Bits of the tie-break below `f` in a key.
+const TIE_BITS: u32 = F_DROP_BITS + 1;
+const TIE_MAX: u64 = (1 << TIE_BITS) - 1;
 
-/// An open-list entry packed in one `u128`, popped smallest first: `f` (its bits,
-/// truncated by [`F_KEY_MASK`]: for finite `f >= 0` the bit order is the numeric order),
-/// then the larger `g` (as `f32`, inverted: only a tie-break), then the node id.
-#[inline]
-fn entry(f: f64, g: f64, node: u32) -> u128 {
-    let tie = !(g as f32).to_bits();
-    (((f.to_bits() & F_KEY_MASK) as u128) << 64) | ((tie as u128) << 32) | node as u128
+/// An open-list entry: a `u64` key, popped smallest first, and its node. The key is `f`'s
+/// bits without the sign (for finite `f >= 0` the bit order is the numeric order) less
+/// its low [`F_DROP_BITS`] mantissa bits, then the tie-break in the [`TIE_BITS`] freed:
+/// the share of `f` that is heuristic, `(f - g) / f` in 2^17 steps, so that of two
+/// entries with the same `f` the one with the larger `g` (the one further along) comes
+/// first.
+#[derive(Debug, Clone, Copy)]
+struct Entry {
+    key: u64,
+    node: u32,
 }
 
-/// A 4-ary min-heap of packed entries (shallower than a binary heap: fewer cache misses
-/// per pop on the large open lists of 3D searches).
+#[inline]
+fn entry(f: f64, g: f64, node: u32) -> Entry {
+    let tie = if f > 0.0 { (((f - g) / f) * TIE_MAX as f64) as u64 } else { 0 };
+    Entry { key: ((f.to_bits() << 1) & !TIE_MAX) | tie.min(TIE_MAX), node }
+}
+
+impl Entry {
+    /// `f`, less the dropped bits.
+    #[inline]
+    fn f(&self) -> f64 {
+        f64::from_bits((self.key & !TIE_MAX) >> 1)
+    }
+}
+
+/// A 4-ary min-heap of entries laid out in cache-line groups (LaMarca and Ladner, "The
+/// influence of caches on the performance of heaps", 1996): a node's four children are
+/// one 64-byte [`Group`] (their keys, then their nodes), so a level of a sift touches
+/// one cache line, and their minimum is found without a branch on the data. The root is
+/// logical index 3 (slots 0..2 of the first group are unused), the children of `i` are
+/// `4i - 8 .. 4i - 5`, its parent `i / 4 + 2`; free slots hold the key `u64::MAX`, which
+/// no entry has, so every group compares all four.
 #[derive(Debug, Default)]
 struct MinHeap {
-    v: Vec<u128>,
+    groups: Vec<Group>,
+    len: usize,
+}
+
+/// Four heap slots, one cache line.
+#[derive(Debug, Clone, Copy)]
+#[repr(align(64))]
+struct Group {
+    keys: [u64; 4],
+    nodes: [u32; 4],
+}
+
+const EMPTY: Group = Group { keys: [u64::MAX; 4], nodes: [0; 4] };
+const ROOT: usize = 3;
+
+/// The smallest of four keys and its slot, without a branch on the data.
+#[inline(always)]
+fn min4(a: &[u64; 4]) -> (u64, usize) {
+    let (m01, i01) = if a[1] < a[0] { (a[1], 1) } else { (a[0], 0) };
+    let (m23, i23) = if a[3] < a[2] { (a[3], 3) } else { (a[2], 2) };
+    if m23 < m01 {
+        (m23, i23)
+    } else {
+        (m01, i01)
+    }
+}
+
+impl Group {
+    #[inline(always)]
+    fn get(&self, slot: usize) -> Entry {
+        Entry { key: self.keys[slot & 3], node: self.nodes[slot & 3] }
+    }
+
+    #[inline(always)]
+    fn set(&mut self, slot: usize, e: Entry) {
+        self.keys[slot & 3] = e.key;
+        self.nodes[slot & 3] = e.node;
+    }
 }
 
 impl MinHeap {
     fn clear(&mut self) {
-        self.v.clear();
+        self.groups.clear();
+        self.len = 0;
     }
 
     #[inline]
-    fn push(&mut self, x: u128) {
-        let mut i = self.v.len();
-        self.v.push(x);
-        while i > 0 {
-            let p = (i - 1) / 4;
-            let pv = self.v[p];
-            if pv <= x {
+    fn push(&mut self, x: Entry) {
+        let mut i = ROOT + self.len;
+        self.len += 1;
+        if i >> 2 >= self.groups.len() {
+            self.groups.push(EMPTY);
+        }
+        let groups = &mut self.groups[..];
+        while i > ROOT {
+            let p = (i >> 2) + 2;
+            let pv = groups[p >> 2].get(p);
+            if pv.key <= x.key {
                 break;
             }
-            self.v[i] = pv;
+            groups[i >> 2].set(i, pv);
             i = p;
         }
-        self.v[i] = x;
+        groups[i >> 2].set(i, x);
     }
 
     #[inline]
-    fn pop(&mut self) -> Option<u128> {
-        let last = self.v.pop()?;
-        if self.v.is_empty() {
+    fn pop(&mut self) -> Option<Entry> {
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        let end = ROOT + self.len;
+        let g = &mut self.groups[end >> 2];
+        let last = g.get(end);
+        g.keys[end & 3] = u64::MAX;
+        if self.len == 0 {
             return Some(last);
         }
-        let top = self.v[0];
+        let top = self.groups[0].get(ROOT);
         self.sift_down(last);
         Some(top)
     }
@@ -128,48 +202,36 @@ impl MinHeap {
     /// Pops the smallest entry if it is smaller than `x` (then `x` takes its place), else
     /// returns `x` itself: one sift instead of a push and a pop.
     #[inline]
-    fn pop_push(&mut self, x: u128) -> u128 {
-        match self.v.first() {
-            Some(&top) if top < x => {
+    fn pop_push(&mut self, x: Entry) -> Entry {
+        if self.len > 0 {
+            let top = self.groups[0].get(ROOT);
+            if top.key < x.key {
                 self.sift_down(x);
-                top
+                return top;
             }
-            _ => x,
         }
+        x
     }
 
     /// Puts `x` at the root (overwriting it) and sifts it down.
     #[inline]
-    fn sift_down(&mut self, x: u128) {
-        let n = self.v.len();
-        let mut i = 0;
-        loop {
-            let c = 4 * i + 1;
-            if c >= n {
+    fn sift_down(&mut self, x: Entry) {
+        let last = ROOT + self.len - 1;
+        let groups = &mut self.groups[..];
+        let mut i = ROOT;
+        while 4 * i - 8 <= last {
+            let c = 4 * i - 8;
+            let Some(children) = groups.get(c >> 2) else { break };
+            let (key, k) = min4(&children.keys);
+            if key >= x.key {
                 break;
             }
-            let end = (c + 4).min(n);
-            let (mut m, mut mv) = (c, self.v[c]);
-            for j in c + 1..end {
-                let y = self.v[j];
-                if y < mv {
-                    m = j;
-                    mv = y;
-                }
-            }
-            if mv >= x {
-                break;
-            }
-            self.v[i] = mv;
-            i = m;
+            let m = Entry { key, node: children.nodes[k & 3] };
+            groups[i >> 2].set(i, m);
+            i = c + k;
         }
-        self.v[i] = x;
+        groups[i >> 2].set(i, x);
     }
-}
-
-#[inline]
-fn entry_parts(e: u128) -> (f64, u32) {
-    (f64::from_bits((e >> 64) as u64), e as u32)
 }
 
 /// The engine's reusable buffers. One `AStar` serves any number of queries on graphs of
@@ -197,14 +259,59 @@ fn entry_parts(e: u128) -> (f64, u32) {
 /// ```
 #[derive(Debug, Default)]
 pub struct AStar {
-    /// Per node: `2 * generation` = seen in this query, `2 * generation + 1` = closed;
-    /// anything else = untouched. Read first, and small (4 bytes a node), so the common
-    /// "already closed" test stays in cache; `g` and `parent` are valid when seen.
+    nodes: Nodes,
+    generation: u32,
+    heap: MinHeap,
+}
+
+/// The per-node search state, one 16-byte record per node, `[g bits, stamp << 32 |
+/// parent]`: the closed test, `g` and the parent of a successor are one cache access
+/// (three separate arrays cost up to three misses per successor on a 3D grid, whose
+/// neighbours lie a plane apart). The stamp is `2 * generation` when the node was seen
+/// in this query, `2 * generation + 1` when it is closed, anything else: untouched (then
+/// `g` and the parent are stale and never read).
+#[derive(Debug, Default)]
+struct Nodes {
     stamp: Vec<u32>,
     g: Vec<f64>,
     parent: Vec<u32>,
-    generation: u32,
-    heap: MinHeap,
+}
+
+impl Nodes {
+    fn zeroed(n: usize) -> Self {
+        Nodes { stamp: vec![0; n], g: vec![0.0; n], parent: vec![0; n] }
+    }
+
+    fn len(&self) -> usize {
+        self.stamp.len()
+    }
+
+    #[inline(always)]
+    fn stamp(&self, i: u32) -> u32 {
+        self.stamp[i as usize]
+    }
+
+    #[inline(always)]
+    fn g(&self, i: u32) -> f64 {
+        self.g[i as usize]
+    }
+
+    #[inline(always)]
+    fn parent(&self, i: u32) -> u32 {
+        self.parent[i as usize]
+    }
+
+    #[inline(always)]
+    fn set_stamp(&mut self, i: u32, stamp: u32) {
+        self.stamp[i as usize] = stamp;
+    }
+
+    #[inline(always)]
+    fn set(&mut self, i: u32, stamp: u32, g: f64, parent: u32) {
+        self.stamp[i as usize] = stamp;
+        self.g[i as usize] = g;
+        self.parent[i as usize] = parent;
+    }
 }
 
 impl AStar {
@@ -217,24 +324,24 @@ impl AStar {
     /// search goes (see [`GridSearch::for_map`]), so a one-off search on a large graph
     /// does not pay for initialising every node.
     pub fn with_nodes(n: usize) -> Self {
-        AStar { stamp: vec![0; n], g: vec![0.0; n], parent: vec![0; n], generation: 0, heap: MinHeap::default() }
+        AStar { nodes: Nodes::zeroed(n), generation: 0, heap: MinHeap::default() }
     }
 
     /// Starts a query over `n` nodes: grows the buffers and bumps the generation.
     fn begin(&mut self, n: usize) -> (u32, u32) {
-        if self.stamp.is_empty() && n > 0 {
+        if self.nodes.len() == 0 && n > 0 {
             // Zeroed, as `with_nodes`: a first search on a large graph (the hybrid's known
             // grid of 16e6 nodes) does not write 256 MB before its first deadline check.
-            (self.stamp, self.g, self.parent) = (vec![0; n], vec![0.0; n], vec![0; n]);
-        } else if self.stamp.len() < n {
-            self.stamp.resize(n, 0);
-            self.g.resize(n, 0.0);
-            self.parent.resize(n, NO_PARENT);
+            self.nodes = Nodes::zeroed(n);
+        } else if self.nodes.len() < n {
+            self.nodes.stamp.resize(n, 0);
+            self.nodes.g.resize(n, 0.0);
+            self.nodes.parent.resize(n, 0);
         }
         self.heap.clear();
         if self.generation >= (u32::MAX >> 1) - 1 {
             // Stamps would wrap: forget every old stamp once.
-            self.stamp.iter_mut().for_each(|s| *s = 0);
+            self.nodes.stamp.iter_mut().for_each(|s| *s = 0);
             self.generation = 0;
         }
         self.generation += 1;
@@ -256,11 +363,8 @@ impl AStar {
             return Err(Error::invalid("start", start, format!("is not a node of a graph of {n} nodes")));
         }
         let (open, closed) = self.begin(n);
-        let (stamp, gs, parent) = (&mut self.stamp, &mut self.g, &mut self.parent);
-        let heap = &mut self.heap;
-        stamp[start as usize] = open;
-        gs[start as usize] = 0.0;
-        parent[start as usize] = NO_PARENT;
+        let (nodes, heap) = (&mut self.nodes, &mut self.heap);
+        nodes.set(start, open, 0.0, NO_PARENT);
         let h0 = graph.heuristic(start);
         heap.push(entry(w * h0, 0.0, start));
         let mut best = (h0, start);
@@ -271,7 +375,7 @@ impl AStar {
         // The best new entry of the last expansion is held out of the heap: when it is
         // still the smallest (a search running straight along its path), it is expanded
         // next without a push and a pop.
-        let mut held: Option<u128> = None;
+        let mut held: Option<Entry> = None;
         loop {
             let e = match held.take() {
                 Some(h) => heap.pop_push(h),
@@ -280,26 +384,23 @@ impl AStar {
                     None => break,
                 },
             };
-            let (f, node) = entry_parts(e);
-            if stamp[node as usize] == closed {
+            let (f, node) = (e.f(), e.node);
+            if nodes.stamp(node) == closed {
                 // A stale entry: a node's first pop is its best one (its `h` is fixed, so
                 // the smallest `f` is the smallest `g`, the one in its slot).
                 continue;
             }
             if G::ANY_ANGLE {
                 // Verified before the goal test too: the goal's link is assumed like any.
-                let p = parent[node as usize];
+                let p = nodes.parent(node);
                 if p != NO_PARENT && !graph.visible(p, node) {
                     // The assumed link is blocked: take the best expanded neighbour whose
                     // link is visible.
-                    match best_visible_link(graph, node, |nb| (stamp[nb as usize] == closed).then(|| gs[nb as usize])) {
-                        Some((g, nb)) => {
-                            gs[node as usize] = g;
-                            parent[node as usize] = nb;
-                        }
+                    match best_visible_link(graph, node, |nb| (nodes.stamp(nb) == closed).then(|| nodes.g(nb))) {
+                        Some((g, nb)) => nodes.set(node, open, g, nb),
                         None => {
                             // Unseen again: a later expansion may reach it by another link.
-                            stamp[node as usize] = 0;
+                            nodes.set_stamp(node, 0);
                             continue;
                         }
                     }
@@ -321,25 +422,24 @@ impl AStar {
                 break;
             }
             expansions += 1;
-            stamp[node as usize] = closed;
-            let g = gs[node as usize];
+            nodes.set_stamp(node, closed);
+            let g = nodes.g(node);
             let hn = (f - g) / w;
             if hn < best.0 {
                 best = (hn, node);
             }
-            let grand = if G::ANY_ANGLE { parent[node as usize] } else { NO_PARENT };
-            let from_parent = if G::USES_PARENT { parent[node as usize] } else { NO_PARENT };
-            graph.successors_from(node, from_parent, |succ, c| {
-                let i = succ as usize;
-                let st = stamp[i];
+            let grand = if G::ANY_ANGLE { nodes.parent(node) } else { NO_PARENT };
+            let from_parent = if G::USES_PARENT { nodes.parent(node) } else { NO_PARENT };
+            graph.successors_hinted(node, from_parent, |succ, c, hint| {
+                let st = nodes.stamp(succ);
                 if st == closed {
                     return;
                 }
                 // Lazy Theta*: assume the grandparent sees the successor; checked on expansion.
                 let (from, ng) = if G::ANY_ANGLE && grand != NO_PARENT {
-                    let gg = gs[grand as usize];
+                    let gg = nodes.g(grand);
                     if st == open {
-                        match graph.direct_cost_below(grand, succ, gs[i] - gg) {
+                        match graph.direct_cost_below(grand, succ, nodes.g(succ) - gg) {
                             Some(c) => (grand, gg + c),
                             None => return,
                         }
@@ -349,15 +449,13 @@ impl AStar {
                 } else {
                     (node, g + c)
                 };
-                if st == open && ng >= gs[i] {
+                if st == open && ng >= nodes.g(succ) {
                     return;
                 }
-                stamp[i] = open;
-                gs[i] = ng;
-                parent[i] = from;
-                let k = entry(ng + w * graph.heuristic(succ), ng, succ);
+                nodes.set(succ, open, ng, from);
+                let k = entry(ng + w * graph.heuristic_hinted(succ, hint), ng, succ);
                 match held {
-                    Some(h) if h <= k => heap.push(k),
+                    Some(h) if h.key <= k.key => heap.push(k),
                     Some(h) => {
                         heap.push(h);
                         held = Some(k);
@@ -374,13 +472,13 @@ impl AStar {
         let mut cur = last;
         for _ in 0..=expansions + 1 {
             path.push(cur);
-            let p = parent[cur as usize];
+            let p = nodes.parent(cur);
             if p == NO_PARENT {
                 break;
             }
             cur = p;
         }
         path.reverse();
-        Ok(SearchResult { status, path, cost: gs[last as usize], expansions })
+        Ok(SearchResult { status, path, cost: nodes.g(last), expansions })
     }
 }

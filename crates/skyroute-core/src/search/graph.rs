@@ -25,6 +25,23 @@ pub trait Graph {
         self.successors(node, visit)
     }
 
+    /// What the engine calls on expansion: [`Graph::successors_from`] with a hint per
+    /// successor, `visit(successor, edge_cost, hint)`, that the engine hands back to
+    /// [`Graph::heuristic_hinted`] when it needs the successor's heuristic (a grid passes
+    /// the successor's coordinates, the node's plus the move, so that its heuristic needs
+    /// no division). The default passes [`NO_HINT`].
+    #[inline]
+    fn successors_hinted<F: FnMut(u32, f64, u64)>(&self, node: u32, parent: u32, mut visit: F) {
+        self.successors_from(node, parent, |s, c| visit(s, c, NO_HINT))
+    }
+
+    /// [`Graph::heuristic`] of `node`, given the hint its [`Graph::successors_hinted`]
+    /// passed with it. The default ignores the hint.
+    #[inline]
+    fn heuristic_hinted(&self, node: u32, _hint: u64) -> f64 {
+        self.heuristic(node)
+    }
+
     /// Any-angle search, Lazy Theta* (Nash, Koenig and Tovey, AAAI 2010): `true` makes
     /// the engine link every successor `s` of a node `n` to `n`'s parent `p` directly,
     /// at the cost [`Graph::direct_cost`] gives, and check that link with
@@ -54,6 +71,9 @@ pub trait Graph {
         false
     }
 }
+
+/// The hint of a successor that has none ([`Graph::successors_hinted`]).
+pub const NO_HINT: u64 = u64::MAX;
 
 /// The parent of a node that has none (the start), and the largest node count plus one.
 pub const NO_PARENT: u32 = u32::MAX;

@@ -6,8 +6,8 @@
 //! once; a [`GridMap`] prepares a grid for many queries.
 
 use super::engine::{AStar, SearchLimits, SearchStatus};
-use super::graph::Graph;
-use super::lattice::{GridMap, SQRT2, SQRT3};
+use super::graph::{Graph, NO_HINT, NO_PARENT};
+use super::lattice::{GridMap, Lattice, SQRT2, SQRT3};
 use crate::error::{Error, Result};
 use crate::grid::Grid;
 use crate::termination::Deadline;
@@ -168,14 +168,10 @@ struct GridGraph<'m, E> {
     h: HeuristicScale,
 }
 
-impl<E: EdgeCost> Graph for GridGraph<'_, E> {
-    fn num_nodes(&self) -> usize {
-        self.map.node_count()
-    }
-
-    #[inline]
-    fn heuristic(&self, node: u32) -> f64 {
-        let c = self.map.icoord(node);
+impl<E: EdgeCost> GridGraph<'_, E> {
+    /// The heuristic at padded coordinates `c`.
+    #[inline(always)]
+    fn heuristic_at(&self, c: [i32; 3]) -> f64 {
         let mut d = [(c[0] - self.goal_c[0]).abs(), (c[1] - self.goal_c[1]).abs(), (c[2] - self.goal_c[2]).abs()];
         if d[0] < d[1] {
             d.swap(0, 1);
@@ -191,6 +187,17 @@ impl<E: EdgeCost> Graph for GridGraph<'_, E> {
         let dz = (self.goal_c[2] - c[2]) as f64;
         self.h.per_m * self.h.res * oct + self.h.up * dz.max(0.0) + self.h.down * (-dz).max(0.0)
     }
+}
+
+impl<E: EdgeCost> Graph for GridGraph<'_, E> {
+    fn num_nodes(&self) -> usize {
+        self.map.node_count()
+    }
+
+    #[inline]
+    fn heuristic(&self, node: u32) -> f64 {
+        self.heuristic_at(self.map.icoord(node))
+    }
 
     #[inline]
     fn is_goal(&self, node: u32) -> bool {
@@ -199,12 +206,34 @@ impl<E: EdgeCost> Graph for GridGraph<'_, E> {
 
     #[inline]
     fn successors<F: FnMut(u32, f64)>(&self, node: u32, mut visit: F) {
+        self.successors_hinted(node, NO_PARENT, |s, c, _| visit(s, c))
+    }
+
+    /// The hint is the successor's packed coordinates (the node's plus the move's delta):
+    /// the heuristic then needs no division.
+    #[inline]
+    fn successors_hinted<F: FnMut(u32, f64, u64)>(&self, node: u32, _parent: u32, mut visit: F) {
         let free = self.map.free_bits(node);
-        for (mv, &need) in self.need.iter().enumerate() {
+        let lat = &self.map.lat;
+        let (base, packs) = match &lat.move_pack {
+            Some(p) => (Lattice::pack(self.map.icoord(node)), p.as_slice()),
+            None => (NO_HINT, &[][..]),
+        };
+        for (mv, (&need, &off)) in self.need.iter().zip(&lat.move_off).enumerate() {
             if free & need == need {
-                let to = (node as isize + self.map.lat.move_off[mv]) as u32;
-                visit(to, self.edge.cost(self.map, node, to, mv));
+                let to = (node as isize + off) as u32;
+                let hint = packs.get(mv).map_or(NO_HINT, |&d| base.wrapping_add(d));
+                visit(to, self.edge.cost(self.map, node, to, mv), hint);
             }
+        }
+    }
+
+    #[inline]
+    fn heuristic_hinted(&self, node: u32, hint: u64) -> f64 {
+        if hint == NO_HINT {
+            self.heuristic(node)
+        } else {
+            self.heuristic_at(Lattice::unpack(hint))
         }
     }
 }

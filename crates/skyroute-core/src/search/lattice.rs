@@ -71,7 +71,15 @@ pub struct Lattice {
     pub need_axis: Vec<u32>,
     /// `1 / pdims[0]` and `1 / (pdims[0] * pdims[1])`, for [`Lattice::coord_mul`].
     inv: [f64; 2],
+    /// Each move's coordinate delta packed as [`Lattice::pack`] packs coordinates (two's
+    /// complement per field: adding it to a packed coordinate moves it), when every
+    /// padded dimension fits [`PACK_BITS`]; `None` otherwise.
+    pub move_pack: Option<Vec<u64>>,
 }
+
+/// Bits per axis of a packed padded coordinate ([`Lattice::pack`]).
+pub const PACK_BITS: u32 = 21;
+const PACK_MASK: u64 = (1 << PACK_BITS) - 1;
 
 impl Lattice {
     /// The layout of a grid of `size` nodes (x fastest; `size[2]` ignored in 2D).
@@ -100,9 +108,19 @@ impl Lattice {
             }
             need_box.push(m);
         }
+        let packs = pdims.iter().all(|&p| (p as u64) <= PACK_MASK);
+        let move_pack = packs.then(|| {
+            mv.iter()
+                .map(|d| {
+                    let v = d[0] as i64 + ((d[1] as i64) << PACK_BITS) + ((d[2] as i64) << (2 * PACK_BITS));
+                    v as u64
+                })
+                .collect()
+        });
         Lattice {
             dim,
             pdims,
+            move_pack,
             block_off,
             moves: mv,
             move_off,
@@ -173,6 +191,19 @@ impl Lattice {
         let x = r - yq * px;
         let z = if self.dim == 3 { zq - 1 } else { 0 };
         [x - 1, yq - 1, z]
+    }
+
+    /// Padded coordinates packed in one `u64`, [`PACK_BITS`] per axis, x lowest (only
+    /// meaningful when [`Lattice::move_pack`] is `Some`).
+    #[inline]
+    pub fn pack(c: [i32; 3]) -> u64 {
+        c[0] as u64 | ((c[1] as u64) << PACK_BITS) | ((c[2] as u64) << (2 * PACK_BITS))
+    }
+
+    /// The inverse of [`Lattice::pack`].
+    #[inline]
+    pub fn unpack(p: u64) -> [i32; 3] {
+        [(p & PACK_MASK) as i32, ((p >> PACK_BITS) & PACK_MASK) as i32, (p >> (2 * PACK_BITS)) as i32]
     }
 
     /// Padded coordinates of a node id (the padding at 0).
