@@ -20,7 +20,7 @@
 //! load; the table shows the median and the minimum of each, and their ratios skyroute /
 //! baseline (below 1: skyroute is faster; the minimum is the least disturbed by a loaded
 //! machine), then one JSON line per grid. `--only skyroute` or `--only baseline`
-//! times one side alone, for a profiler. The costs are asserted equal (to the
+//! times one side alone, for a profiler; `--grid 2d_1000` or `--grid 3d_128` one grid. The costs are asserted equal (to the
 //! `f32` key's rounding) before anything is timed.
 
 use skyroute_core::grid::Grid;
@@ -220,7 +220,8 @@ fn main() {
         "ratio"
     );
     let mut json = Vec::new();
-    for (name, g) in &grids {
+    let pick = args.iter().position(|a| a == "--grid").and_then(|i| args.get(i + 1)).cloned();
+    for (name, g) in grids.iter().filter(|(n, _)| pick.as_deref().is_none_or(|p| p == *n)) {
         let goal = [g.size[0] - 1, g.size[1] - 1, g.size[2] - 1];
         let map = GridMap::new(g).unwrap();
         let opts = GridSearchOptions::default();

@@ -83,9 +83,9 @@ const TIE_MAX: u64 = (1 << TIE_BITS) - 1;
 /// An open-list entry: a `u64` key, popped smallest first, and its node. The key is `f`'s
 /// bits without the sign (for finite `f >= 0` the bit order is the numeric order) less
 /// its low [`F_DROP_BITS`] mantissa bits, then the tie-break in the [`TIE_BITS`] freed:
-/// the share of `f` that is heuristic, `(f - g) / f` in 2^17 steps, so that of two
-/// entries with the same `f` the one with the larger `g` (the one further along) comes
-/// first.
+/// the weighted heuristic `f - g` in steps of the start's `f / 2^17` (a per-query scale,
+/// so no division per entry; larger values saturate), so that of two entries with the
+/// same `f` the one with the larger `g` (the one further along) comes first.
 #[derive(Debug, Clone, Copy)]
 struct Entry {
     key: u64,
@@ -93,9 +93,10 @@ struct Entry {
 }
 
 #[inline]
-fn entry(f: f64, g: f64, node: u32) -> Entry {
-    let tie = if f > 0.0 { (((f - g) / f) * TIE_MAX as f64) as u64 } else { 0 };
-    Entry { key: ((f.to_bits() << 1) & !TIE_MAX) | tie.min(TIE_MAX), node }
+fn entry(f: f64, g: f64, node: u32, tie_scale: f64) -> Entry {
+    // `as u64` saturates: a negative rounding residue is 0, a large value TIE_MAX or more.
+    let tie = (((f - g) * tie_scale) as u64).min(TIE_MAX);
+    Entry { key: ((f.to_bits() << 1) & !TIE_MAX) | tie, node }
 }
 
 impl Entry {
@@ -271,46 +272,43 @@ pub struct AStar {
 /// in this query, `2 * generation + 1` when it is closed, anything else: untouched (then
 /// `g` and the parent are stale and never read).
 #[derive(Debug, Default)]
-struct Nodes {
-    stamp: Vec<u32>,
-    g: Vec<f64>,
-    parent: Vec<u32>,
-}
+struct Nodes(Vec<[u64; 2]>);
 
 impl Nodes {
+    /// `n` zeroed records: `vec!` of zeros is a zeroed allocation, whose pages are only
+    /// touched where a search goes.
     fn zeroed(n: usize) -> Self {
-        Nodes { stamp: vec![0; n], g: vec![0.0; n], parent: vec![0; n] }
+        Nodes(vec![[0u64; 2]; n])
     }
 
     fn len(&self) -> usize {
-        self.stamp.len()
+        self.0.len()
     }
 
     #[inline(always)]
     fn stamp(&self, i: u32) -> u32 {
-        self.stamp[i as usize]
+        (self.0[i as usize][1] >> 32) as u32
     }
 
     #[inline(always)]
     fn g(&self, i: u32) -> f64 {
-        self.g[i as usize]
+        f64::from_bits(self.0[i as usize][0])
     }
 
     #[inline(always)]
     fn parent(&self, i: u32) -> u32 {
-        self.parent[i as usize]
+        self.0[i as usize][1] as u32
     }
 
     #[inline(always)]
     fn set_stamp(&mut self, i: u32, stamp: u32) {
-        self.stamp[i as usize] = stamp;
+        let r = &mut self.0[i as usize][1];
+        *r = (u64::from(stamp) << 32) | (*r & 0xFFFF_FFFF);
     }
 
     #[inline(always)]
     fn set(&mut self, i: u32, stamp: u32, g: f64, parent: u32) {
-        self.stamp[i as usize] = stamp;
-        self.g[i as usize] = g;
-        self.parent[i as usize] = parent;
+        self.0[i as usize] = [g.to_bits(), (u64::from(stamp) << 32) | u64::from(parent)];
     }
 }
 
@@ -334,14 +332,12 @@ impl AStar {
             // grid of 16e6 nodes) does not write 256 MB before its first deadline check.
             self.nodes = Nodes::zeroed(n);
         } else if self.nodes.len() < n {
-            self.nodes.stamp.resize(n, 0);
-            self.nodes.g.resize(n, 0.0);
-            self.nodes.parent.resize(n, 0);
+            self.nodes.0.resize(n, [0; 2]);
         }
         self.heap.clear();
         if self.generation >= (u32::MAX >> 1) - 1 {
             // Stamps would wrap: forget every old stamp once.
-            self.nodes.stamp.iter_mut().for_each(|s| *s = 0);
+            self.nodes.0.iter_mut().for_each(|r| r[1] &= 0xFFFF_FFFF);
             self.generation = 0;
         }
         self.generation += 1;
@@ -366,8 +362,12 @@ impl AStar {
         let (nodes, heap) = (&mut self.nodes, &mut self.heap);
         nodes.set(start, open, 0.0, NO_PARENT);
         let h0 = graph.heuristic(start);
-        heap.push(entry(w * h0, 0.0, start));
-        let mut best = (h0, start);
+        let f0 = w * h0;
+        let tie_scale = if f0 > 0.0 { TIE_MAX as f64 / f0 } else { 0.0 };
+        heap.push(entry(f0, 0.0, start, tie_scale));
+        // The expanded node with the smallest weighted heuristic `f - g` (the same node as
+        // the smallest `h`: `w` is one constant), for a partial path.
+        let mut best = (w * h0, start);
         let mut expansions = 0u64;
         let max_exp = limits.max_expansions.unwrap_or(u64::MAX);
         let mut status = SearchStatus::NoPath;
@@ -424,7 +424,7 @@ impl AStar {
             expansions += 1;
             nodes.set_stamp(node, closed);
             let g = nodes.g(node);
-            let hn = (f - g) / w;
+            let hn = f - g;
             if hn < best.0 {
                 best = (hn, node);
             }
@@ -453,7 +453,7 @@ impl AStar {
                     return;
                 }
                 nodes.set(succ, open, ng, from);
-                let k = entry(ng + w * graph.heuristic_hinted(succ, hint), ng, succ);
+                let k = entry(ng + w * graph.heuristic_hinted(succ, hint), ng, succ, tie_scale);
                 match held {
                     Some(h) if h.key <= k.key => heap.push(k),
                     Some(h) => {

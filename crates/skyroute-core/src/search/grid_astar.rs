@@ -159,16 +159,56 @@ impl GridCosts for LengthCost {
     }
 }
 
+/// One allowed move of a query, with all it needs in one record: the neighbourhood
+/// bits it needs free, its id offset, its index (for the edge cost) and its packed
+/// coordinate delta.
+#[derive(Debug, Clone, Copy, Default)]
+struct Move {
+    need: u32,
+    mv: u32,
+    off: isize,
+    pack: u64,
+}
+
 struct GridGraph<'m, E> {
     map: &'m GridMap,
-    need: &'m [u32],
+    /// The query's moves (the first `n_moves`), in the lattice's order.
+    moves: [Move; 26],
+    n_moves: usize,
+    /// Successors carry their packed coordinates ([`Lattice::move_pack`] is `Some`).
+    packs: bool,
     goal: u32,
     goal_c: [i32; 3],
     edge: E,
+    /// `per_m * res`: the octile term's factor.
+    scale: f64,
+    /// The heuristic has a climb or descent term.
+    climbs: bool,
     h: HeuristicScale,
 }
 
-impl<E: EdgeCost> GridGraph<'_, E> {
+impl<'m, E: EdgeCost> GridGraph<'m, E> {
+    fn new(map: &'m GridMap, need: &[u32], goal: u32, edge: E, h: HeuristicScale) -> Self {
+        let lat = &map.lat;
+        let mut moves = [Move::default(); 26];
+        for (k, m) in moves.iter_mut().enumerate().take(need.len()) {
+            let pack = lat.move_pack.as_ref().map_or(0, |p| p[k]);
+            *m = Move { need: need[k], mv: k as u32, off: lat.move_off[k], pack };
+        }
+        GridGraph {
+            map,
+            moves,
+            n_moves: need.len(),
+            packs: lat.move_pack.is_some(),
+            goal,
+            goal_c: map.icoord(goal),
+            edge,
+            scale: h.per_m * h.res,
+            climbs: h.up != 0.0 || h.down != 0.0,
+            h,
+        }
+    }
+
     /// The heuristic at padded coordinates `c`.
     #[inline(always)]
     fn heuristic_at(&self, c: [i32; 3]) -> f64 {
@@ -184,8 +224,11 @@ impl<E: EdgeCost> GridGraph<'_, E> {
         }
         let (a, b, cc) = (d[0] as f64, d[1] as f64, d[2] as f64);
         let oct = (a - b) + SQRT2 * (b - cc) + SQRT3 * cc;
+        if !self.climbs {
+            return self.scale * oct;
+        }
         let dz = (self.goal_c[2] - c[2]) as f64;
-        self.h.per_m * self.h.res * oct + self.h.up * dz.max(0.0) + self.h.down * (-dz).max(0.0)
+        self.scale * oct + self.h.up * dz.max(0.0) + self.h.down * (-dz).max(0.0)
     }
 }
 
@@ -214,16 +257,12 @@ impl<E: EdgeCost> Graph for GridGraph<'_, E> {
     #[inline]
     fn successors_hinted<F: FnMut(u32, f64, u64)>(&self, node: u32, _parent: u32, mut visit: F) {
         let free = self.map.free_bits(node);
-        let lat = &self.map.lat;
-        let (base, packs) = match &lat.move_pack {
-            Some(p) => (Lattice::pack(self.map.icoord(node)), p.as_slice()),
-            None => (NO_HINT, &[][..]),
-        };
-        for (mv, (&need, &off)) in self.need.iter().zip(&lat.move_off).enumerate() {
-            if free & need == need {
-                let to = (node as isize + off) as u32;
-                let hint = packs.get(mv).map_or(NO_HINT, |&d| base.wrapping_add(d));
-                visit(to, self.edge.cost(self.map, node, to, mv), hint);
+        let base = if self.packs { Lattice::pack(self.map.icoord(node)) } else { NO_HINT };
+        for m in &self.moves[..self.n_moves] {
+            if free & m.need == m.need {
+                let to = (node as isize + m.off) as u32;
+                let hint = if self.packs { base.wrapping_add(m.pack) } else { NO_HINT };
+                visit(to, self.edge.cost(self.map, node, to, m.mv as usize), hint);
             }
         }
     }
@@ -282,9 +321,8 @@ impl GridMap {
             (true, true) => &self.lat.need_target,
             (true, false) => &self.lat.need_box,
         };
-        let goal_c = self.icoord(g);
         cost.check(self)?;
-        let graph = GridGraph { map: self, need, goal: g, goal_c, edge: cost.edge(self), h: cost.heuristic(self) };
+        let graph = GridGraph::new(self, need, g, cost.edge(self), cost.heuristic(self));
         let r = search.astar.run(&graph, s, &limits)?;
         Ok(GridPath {
             status: r.status,
