@@ -17,6 +17,7 @@ nav:
   - API reference: api.md
   - Planners:
       - astar: planners/astar.md
+      - GridSearcher (bare grids): planners/grid_search.md
       - theta_star: planners/theta_star.md
       - apf_classic: planners/apf_classic.md
       - apf_improved: planners/apf_improved.md

@@ -69,7 +69,7 @@ def test_search_many_is_in_order_and_equals_search() -> None:
     one = [s.search(a, b, "astar") for a, b in pairs]
     many = s.search_many(pairs, "astar")
     assert len(many) == len(pairs)
-    for p, q, (a, b) in zip(one, many, pairs):
+    for p, q, (a, b) in zip(one, many, pairs, strict=True):
         assert p.status == q.status
         assert q.cells is not None and tuple(q.cells[0]) == tuple(a)
         if p.ok:

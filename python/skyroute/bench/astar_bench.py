@@ -29,7 +29,24 @@ On the 2D grids ``skyroute.astar(..., algorithm="jps")`` (Jump Point Search) is 
 too, the same whole call; its cost must equal A*'s (1e-9 relative), and ``jps ratio`` is
 tcod / jps (3D has no JPS: ``-``).
 
-Run it as ``python -m skyroute.bench.astar_bench`` (``--quick`` for small grids).
+``searcher ms`` times the search alone on a grid converted once
+(``skyroute.GridSearcher(occ).search(..., algorithm="auto")``: JPS in 2D, A* in 3D), and
+``best ratio`` is tcod's whole time over it (tcod's graph is built per run: its own
+"convert once" is not a public step).
+
+Two more parts run with ``--movingai DIR`` (default: the repository's ``data/movingai``,
+when the package runs from a checkout):
+
+- ``warframe``: every map of ``3d/`` loaded once into a ``GridSearcher``, then
+  ``--problems`` seeded problems per map, each a whole ``searcher.search(...)`` call
+  (Python included); median, p99 and worst time per map, and every length checked
+  against the ``.3dscen`` optimum (half a unit of its last printed digit);
+- ``search_many``: the same problems of one map (``--many-map``, default
+  ``Complex.3dmap``) run by ``search_many`` with ``threads=1`` and with every core, and
+  the speed-up.
+
+Run it as ``python -m skyroute.bench.astar_bench`` (``--quick`` for small grids;
+``--json FILE`` writes every row).
 
 >>> rows = run([("2d", 64, 0.25), ("3d", 16, 0.2)], repeat=1)
 >>> sorted({r["mode"] for r in rows})
@@ -44,10 +61,13 @@ from __future__ import annotations
 
 import argparse
 import itertools
+import json
 import math
+import os
 import sys
 import time
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -209,8 +229,20 @@ def bench_one(occ: npt.NDArray[np.bool_], corner_cutting: bool, repeat: int) -> 
                 f"skyroute.astar(algorithm='jps'): status {jps.status!r}, length "
                 f"{float(jps.length)} against A*'s {float(plan.length)}"
             )
+    searcher = skyroute.GridSearcher(occ, corner_cutting=corner_cutting)
+    t_best, best = _best(lambda: searcher.search(start, goal), repeat)
+    if best.status != "exact" or not math.isclose(
+        float(best.length), float(plan.length), rel_tol=1e-9
+    ):
+        raise RuntimeError(
+            f"GridSearcher.search: status {best.status!r}, length {float(best.length)} "
+            f"against A*'s {float(plan.length)}"
+        )
     return {
         "grid": "x".join(map(str, occ.shape)),
+        "searcher_s": t_best,
+        "searcher_algorithm": best.planner,
+        "best_ratio": t_tcod / t_best,
         "blocked": float(occ.mean()),
         "mode": "corner cutting" if corner_cutting else "no corner cutting",
         "skyroute_s": t_sky,
@@ -244,7 +276,7 @@ def format_table(rows: Sequence[dict[str, Any]]) -> str:
     head = (
         f"{'grid':>12} {'blocked':>7} {'mode':>18} {'skyroute ms':>11} {'tcod ms':>9} "
         f"{'(search)':>9} {'ratio':>7} {'(search)':>8} {'skyroute len':>13} {'tcod len':>11} "
-        f"{'jps ms':>8} {'jps ratio':>9}"
+        f"{'jps ms':>8} {'jps ratio':>9} {'searcher ms':>11} {'best ratio':>10}"
     )
     lines = [head, "-" * len(head)]
     for r in rows:
@@ -259,6 +291,97 @@ def format_table(rows: Sequence[dict[str, Any]]) -> str:
                 if math.isfinite(r["jps_s"])
                 else f"{'-':>8} {'-':>9}"
             )
+            + f" {1e3 * r['searcher_s']:11.3f} {r['best_ratio']:9.1f}x"
+        )
+    return "\n".join(lines)
+
+
+def default_movingai() -> Path | None:
+    """The repository's ``data/movingai`` when the package runs from a checkout."""
+    d = Path(__file__).resolve().parents[3] / "data" / "movingai"
+    return d if (d / "3d").is_dir() else None
+
+
+def _sample(n_all: int, n: int, seed: int) -> list[int]:
+    rng = np.random.default_rng(seed)
+    return sorted(rng.choice(n_all, size=min(n, n_all), replace=False).tolist())
+
+
+def warframe(
+    root: Path, problems: int = 300, seed: int = 1, maps: Sequence[str] | None = None
+) -> list[dict[str, Any]]:
+    """Times ``problems`` seeded queries on each Warframe map, the map loaded once."""
+    rows = []
+    names = maps or sorted(p.name for p in (root / "3d").glob("*.3dmap"))
+    for name in names:
+        grid = skyroute.load_movingai(root / "3d" / name)
+        probs = skyroute.load_movingai_scenarios(root / "3d" / f"{name}.3dscen")
+        pick = [probs[i] for i in _sample(len(probs), problems, seed)]
+        t = time.perf_counter()
+        searcher = skyroute.GridSearcher(grid)
+        t_load = time.perf_counter() - t
+        times, bad = [], 0
+        for p in pick:
+            t = time.perf_counter()
+            plan = searcher.search(p.start, p.goal)
+            times.append(time.perf_counter() - t)
+            # Half a unit of the 8th decimal the file prints, and its own float sums.
+            if plan.status != "exact" or abs(plan.length - p.optimal) > 5e-9 + 1e-9 * p.optimal:
+                bad += 1
+        ts = np.asarray(times)
+        rows.append(
+            {
+                "map": name,
+                "shape": "x".join(map(str, grid.shape)),
+                "problems": len(pick),
+                "algorithm": searcher.resolve("auto"),
+                "load_s": t_load,
+                "median_s": float(np.median(ts)),
+                "p99_s": float(np.percentile(ts, 99)),
+                "max_s": float(ts.max()),
+                "not_optimal": bad,
+            }
+        )
+    return rows
+
+
+def search_many_speedup(
+    root: Path, map_name: str, problems: int = 300, seed: int = 1, repeat: int = 3
+) -> dict[str, Any]:
+    """``search_many`` on one core against every core, the same problems."""
+    grid = skyroute.load_movingai(root / "3d" / map_name)
+    probs = skyroute.load_movingai_scenarios(root / "3d" / f"{map_name}.3dscen")
+    pairs = [(probs[i].start, probs[i].goal) for i in _sample(len(probs), problems, seed)]
+    searcher = skyroute.GridSearcher(grid)
+    cores = os.cpu_count() or 1
+    searcher.search_many(pairs[:cores], threads=cores)  # both sides' buffers exist
+    t1, one = _best(lambda: searcher.search_many(pairs, threads=1), repeat)
+    tn, many = _best(lambda: searcher.search_many(pairs, threads=cores), repeat)
+    same = all(
+        a.status == b.status and a.length == b.length for a, b in zip(one, many, strict=True)
+    )
+    return {
+        "map": map_name,
+        "problems": len(pairs),
+        "cores": cores,
+        "one_core_s": t1,
+        "all_cores_s": tn,
+        "speedup": t1 / tn,
+        "identical": same,
+    }
+
+
+def format_warframe(rows: Sequence[dict[str, Any]]) -> str:
+    head = (
+        f"{'map':>14} {'shape':>14} {'problems':>8} {'alg':>5} {'load ms':>8} "
+        f"{'median ms':>9} {'p99 ms':>8} {'max ms':>8} {'not optimal':>11}"
+    )
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        lines.append(
+            f"{r['map']:>14} {r['shape']:>14} {r['problems']:8d} {r['algorithm']:>5} "
+            f"{1e3 * r['load_s']:8.1f} {1e3 * r['median_s']:9.3f} {1e3 * r['p99_s']:8.2f} "
+            f"{1e3 * r['max_s']:8.2f} {r['not_optimal']:11d}"
         )
     return "\n".join(lines)
 
@@ -274,6 +397,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument(
         "--quick", action="store_true", help="small grids (200^2, 48^3) for a smoke run"
     )
+    ap.add_argument(
+        "--movingai",
+        type=Path,
+        default=default_movingai(),
+        help="the MovingAI folder with 3d/*.3dmap (default: the repository's data/movingai)",
+    )
+    ap.add_argument(
+        "--problems", type=int, default=300, help="Warframe problems per map (default 300)"
+    )
+    ap.add_argument(
+        "--many-map",
+        default="Complex.3dmap",
+        help="the map of the search_many run (default Complex.3dmap)",
+    )
+    ap.add_argument("--json", type=Path, help="also write every row to this JSON file")
     args = ap.parse_args(argv)
     cases = (
         [("2d", 200, 0.25), ("3d", 48, 0.2)]
@@ -282,6 +420,27 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     rows = run(cases, repeat=max(1, args.repeat), seed=args.seed)
     print(format_table(rows))
+    out: dict[str, Any] = {"grids": rows}
+    if args.movingai is not None:
+        n = 20 if args.quick else max(1, args.problems)
+        maps = ["Simple.3dmap", "Complex.3dmap"] if args.quick else None
+        wf = warframe(args.movingai, problems=n, seed=args.seed, maps=maps)
+        print()
+        print(format_warframe(wf))
+        sm = search_many_speedup(
+            args.movingai, args.many_map, problems=n, seed=args.seed, repeat=max(1, args.repeat)
+        )
+        print()
+        print(
+            f"search_many on {sm['map']}: {sm['problems']} problems, 1 core "
+            f"{1e3 * sm['one_core_s']:.1f} ms, {sm['cores']} cores "
+            f"{1e3 * sm['all_cores_s']:.1f} ms: {sm['speedup']:.2f}x"
+            + ("" if sm["identical"] else " (RESULTS DIFFER)")
+        )
+        out["warframe"] = wf
+        out["search_many"] = sm
+    if args.json is not None:
+        args.json.write_text(json.dumps(out, indent=1))
     return 0
 
 
