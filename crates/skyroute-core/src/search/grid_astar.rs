@@ -6,8 +6,8 @@
 //! once; a [`GridMap`] prepares a grid for many queries.
 
 use super::engine::{AStar, SearchLimits, SearchStatus};
-use super::graph::Graph;
-use super::lattice::{GridMap, SQRT2, SQRT3};
+use super::graph::{Graph, NO_HINT, NO_PARENT};
+use super::lattice::{GridMap, Lattice, SQRT2, SQRT3};
 use crate::error::{Error, Result};
 use crate::grid::Grid;
 use crate::termination::Deadline;
@@ -159,23 +159,59 @@ impl GridCosts for LengthCost {
     }
 }
 
+/// One allowed move of a query, with all it needs in one record: the neighbourhood
+/// bits it needs free, its id offset, its index (for the edge cost) and its packed
+/// coordinate delta.
+#[derive(Debug, Clone, Copy, Default)]
+struct Move {
+    need: u32,
+    mv: u32,
+    off: isize,
+    pack: u64,
+}
+
 struct GridGraph<'m, E> {
     map: &'m GridMap,
-    need: &'m [u32],
+    /// The query's moves (the first `n_moves`), in the lattice's order.
+    moves: [Move; 26],
+    n_moves: usize,
+    /// Successors carry their packed coordinates ([`Lattice::move_pack`] is `Some`).
+    packs: bool,
     goal: u32,
     goal_c: [i32; 3],
     edge: E,
+    /// `per_m * res`: the octile term's factor.
+    scale: f64,
+    /// The heuristic has a climb or descent term.
+    climbs: bool,
     h: HeuristicScale,
 }
 
-impl<E: EdgeCost> Graph for GridGraph<'_, E> {
-    fn num_nodes(&self) -> usize {
-        self.map.node_count()
+impl<'m, E: EdgeCost> GridGraph<'m, E> {
+    fn new(map: &'m GridMap, need: &[u32], goal: u32, edge: E, h: HeuristicScale) -> Self {
+        let lat = &map.lat;
+        let mut moves = [Move::default(); 26];
+        for (k, m) in moves.iter_mut().enumerate().take(need.len()) {
+            let pack = lat.move_pack.as_ref().map_or(0, |p| p[k]);
+            *m = Move { need: need[k], mv: k as u32, off: lat.move_off[k], pack };
+        }
+        GridGraph {
+            map,
+            moves,
+            n_moves: need.len(),
+            packs: lat.move_pack.is_some(),
+            goal,
+            goal_c: map.icoord(goal),
+            edge,
+            scale: h.per_m * h.res,
+            climbs: h.up != 0.0 || h.down != 0.0,
+            h,
+        }
     }
 
-    #[inline]
-    fn heuristic(&self, node: u32) -> f64 {
-        let c = self.map.icoord(node);
+    /// The heuristic at padded coordinates `c`.
+    #[inline(always)]
+    fn heuristic_at(&self, c: [i32; 3]) -> f64 {
         let mut d = [(c[0] - self.goal_c[0]).abs(), (c[1] - self.goal_c[1]).abs(), (c[2] - self.goal_c[2]).abs()];
         if d[0] < d[1] {
             d.swap(0, 1);
@@ -188,8 +224,22 @@ impl<E: EdgeCost> Graph for GridGraph<'_, E> {
         }
         let (a, b, cc) = (d[0] as f64, d[1] as f64, d[2] as f64);
         let oct = (a - b) + SQRT2 * (b - cc) + SQRT3 * cc;
+        if !self.climbs {
+            return self.scale * oct;
+        }
         let dz = (self.goal_c[2] - c[2]) as f64;
-        self.h.per_m * self.h.res * oct + self.h.up * dz.max(0.0) + self.h.down * (-dz).max(0.0)
+        self.scale * oct + self.h.up * dz.max(0.0) + self.h.down * (-dz).max(0.0)
+    }
+}
+
+impl<E: EdgeCost> Graph for GridGraph<'_, E> {
+    fn num_nodes(&self) -> usize {
+        self.map.node_count()
+    }
+
+    #[inline]
+    fn heuristic(&self, node: u32) -> f64 {
+        self.heuristic_at(self.map.icoord(node))
     }
 
     #[inline]
@@ -199,12 +249,30 @@ impl<E: EdgeCost> Graph for GridGraph<'_, E> {
 
     #[inline]
     fn successors<F: FnMut(u32, f64)>(&self, node: u32, mut visit: F) {
+        self.successors_hinted(node, NO_PARENT, |s, c, _| visit(s, c))
+    }
+
+    /// The hint is the successor's packed coordinates (the node's plus the move's delta):
+    /// the heuristic then needs no division.
+    #[inline]
+    fn successors_hinted<F: FnMut(u32, f64, u64)>(&self, node: u32, _parent: u32, mut visit: F) {
         let free = self.map.free_bits(node);
-        for (mv, &need) in self.need.iter().enumerate() {
-            if free & need == need {
-                let to = (node as isize + self.map.lat.move_off[mv]) as u32;
-                visit(to, self.edge.cost(self.map, node, to, mv));
+        let base = if self.packs { Lattice::pack(self.map.icoord(node)) } else { NO_HINT };
+        for m in &self.moves[..self.n_moves] {
+            if free & m.need == m.need {
+                let to = (node as isize + m.off) as u32;
+                let hint = if self.packs { base.wrapping_add(m.pack) } else { NO_HINT };
+                visit(to, self.edge.cost(self.map, node, to, m.mv as usize), hint);
             }
+        }
+    }
+
+    #[inline]
+    fn heuristic_hinted(&self, node: u32, hint: u64) -> f64 {
+        if hint == NO_HINT {
+            self.heuristic(node)
+        } else {
+            self.heuristic_at(Lattice::unpack(hint))
         }
     }
 }
@@ -253,9 +321,8 @@ impl GridMap {
             (true, true) => &self.lat.need_target,
             (true, false) => &self.lat.need_box,
         };
-        let goal_c = self.icoord(g);
         cost.check(self)?;
-        let graph = GridGraph { map: self, need, goal: g, goal_c, edge: cost.edge(self), h: cost.heuristic(self) };
+        let graph = GridGraph::new(self, need, g, cost.edge(self), cost.heuristic(self));
         let r = search.astar.run(&graph, s, &limits)?;
         Ok(GridPath {
             status: r.status,
