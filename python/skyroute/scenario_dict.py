@@ -39,8 +39,19 @@ _KEYS = {
     ),
     "cost": ("w_threat", "w_fuel", "fuel_per_m", "fuel_per_m_climb", "fuel_per_m_descent"),
     "planner": ("name", "max_steps", "max_expansions", "deadline_s", "params"),
-    "obstacle": ("kind", "center", "radius", "height", "min", "max", "vertices"),
-    "threat": ("kind", "center", "radius", "intensity", "r50", "band"),
+    "obstacle": (
+        "kind",
+        "center",
+        "radius",
+        "height",
+        "min",
+        "max",
+        "vertices",
+        "holes",
+        "floor",
+        "ceiling",
+    ),
+    "threat": ("kind", "center", "radius", "intensity", "r50", "band", "masking", "mast_height"),
 }
 
 

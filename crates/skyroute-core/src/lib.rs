@@ -29,6 +29,7 @@ pub mod event;
 pub mod geom;
 pub mod grid;
 pub mod json_text;
+pub mod line_of_sight;
 pub mod movingai;
 pub mod params;
 pub mod plan;
@@ -46,6 +47,7 @@ pub mod sensing;
 // Being reworked on the `exact` branch (validity module): documented after that merge.
 #[allow(missing_docs)]
 pub mod shapes;
+pub mod slab;
 pub mod smooth;
 pub mod termination;
 // Being reworked on the `exact` branch (validity module): documented after that merge.

@@ -111,8 +111,8 @@ impl Grid {
         Ok(g)
     }
 
-    /// The summed threat density ([`World::threat_density`]) at every node, in index
-    /// order; each threat touches only the nodes of its bounding box.
+    /// The summed threat density ([`World::threat_density`], masking included) at every
+    /// node, in index order; each threat touches only the nodes of its bounding box.
     pub fn threat_density(&self, world: &World) -> Vec<f64> {
         let mut out = vec![0.0; self.len()];
         for t in &world.threats {
@@ -121,7 +121,7 @@ impl Grid {
                 for y in a[1]..=b[1] {
                     for x in a[0]..=b[0] {
                         let c = [x, y, z];
-                        out[self.index(c)] += t.density(self.point(c), self.dim);
+                        out[self.index(c)] += world.seen_density(t, self.point(c));
                     }
                 }
             }

@@ -74,6 +74,9 @@ struct RawObstacle {
     min: Option<Vec<f64>>,
     max: Option<Vec<f64>>,
     vertices: Option<Vec<Vec<f64>>>,
+    holes: Option<Vec<Vec<Vec<f64>>>>,
+    floor: Option<f64>,
+    ceiling: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -86,6 +89,9 @@ struct RawThreat {
     intensity: f64,
     r50: Option<f64>,
     band: Option<f64>,
+    #[serde(default)]
+    masking: bool,
+    mast_height: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -819,6 +825,15 @@ fn parse_obstacle(o: &RawObstacle, f: &str, dim: usize, bounds: &[[f64; 2]; 3]) 
         Ok(())
     };
     let ground = if dim == 3 { bounds[2][0] } else { 0.0 };
+    if o.kind != "slab" {
+        unused(&[("holes", o.holes.is_some()), ("floor", o.floor.is_some()), ("ceiling", o.ceiling.is_some())])?;
+    }
+    let ring = |field: &str, vs: &[Vec<f64>]| -> Result<Vec<[f64; 2]>> {
+        if vs.len() < 3 {
+            return Err(Error::invalid(field, vs, "a ring needs at least 3 vertices"));
+        }
+        vs.iter().enumerate().map(|(j, v)| vec_dim(&format!("{field}[{j}]"), v, 2).map(|p| [p[0], p[1]])).collect()
+    };
     let shape = match o.kind.as_str() {
         "circle" | "sphere" | "hemisphere" => {
             unused(&[
@@ -912,11 +927,36 @@ fn parse_obstacle(o: &RawObstacle, f: &str, dim: usize, bounds: &[[f64; 2]; 3]) 
             };
             Shape::Polygon { vertices: out, height }
         }
+        "slab" => {
+            unused(&[
+                ("center", o.center.is_some()),
+                ("radius", o.radius.is_some()),
+                ("min", o.min.is_some()),
+                ("max", o.max.is_some()),
+                ("height", o.height.is_some()),
+            ])?;
+            let vs = o
+                .vertices
+                .as_ref()
+                .ok_or_else(|| Error::invalid(format!("{f}.vertices"), "missing", "a slab needs vertices"))?;
+            let vertices = ring(&format!("{f}.vertices"), vs)?;
+            let mut holes = Vec::new();
+            for (h, hs) in o.holes.iter().flatten().enumerate() {
+                holes.push(ring(&format!("{f}.holes[{h}]"), hs)?);
+            }
+            // Omitted: from the world's floor, up to its top (2D: the footprint alone).
+            let (z0, z1) = if dim == 3 { (bounds[2][0], bounds[2][1]) } else { (0.0, 1.0) };
+            let floor = o.floor.unwrap_or(z0);
+            let ceiling = o.ceiling.unwrap_or(z1);
+            check_finite(&format!("{f}.floor"), floor)?;
+            check_finite(&format!("{f}.ceiling"), ceiling)?;
+            Shape::Slab { vertices, holes, floor, ceiling }
+        }
         other => {
             return Err(Error::invalid(
                 format!("{f}.kind"),
                 other,
-                "must be one of circle, sphere, hemisphere, cylinder, box, polygon",
+                "must be one of circle, sphere, hemisphere, cylinder, box, polygon, slab",
             ));
         }
     };
@@ -970,6 +1010,15 @@ fn parse_threat(t: &RawThreat, f: &str, dim: usize) -> Result<Threat> {
     }
     if let Some(v) = t.band {
         th.band = check_positive(&format!("{f}.band"), v)?;
+    }
+    if t.masking {
+        if dim != 3 {
+            return Err(Error::invalid(format!("{f}.masking"), true, "masking by the terrain needs a 3D world"));
+        }
+        let mast_height = check_non_negative(&format!("{f}.mast_height"), t.mast_height.unwrap_or(10.0))?;
+        th.mask = Some(crate::threat::Mask { masking: true, mast_height });
+    } else if let Some(v) = t.mast_height {
+        return Err(Error::invalid(format!("{f}.mast_height"), v, "is used only with masking = true"));
     }
     Ok(th)
 }

@@ -50,6 +50,16 @@ pub enum Shape {
         vertices: Vec<[f64; 2]>,
         height: Option<f64>,
     },
+    /// A polygon slab (an airspace volume): the polygon `vertices` (concave or not) less
+    /// its `holes`, between the altitudes `floor` and `ceiling` (local z, metres). In a 2D
+    /// world, its footprint. Geometry in [`crate::slab`].
+    Slab {
+        vertices: Vec<[f64; 2]>,
+        #[serde(skip_serializing_if = "Vec::is_empty")]
+        holes: Vec<Vec<[f64; 2]>>,
+        floor: f64,
+        ceiling: f64,
+    },
 }
 
 /// Combines the distances of two orthogonal half-problems (x-y footprint and z slab)
@@ -192,6 +202,9 @@ impl Shape {
                     _ => (dd, nd),
                 }
             }
+            Shape::Slab { vertices, holes, floor, ceiling } => {
+                crate::slab::slab_distance(p, vertices, holes, *floor, *ceiling, dim)
+            }
         }
     }
 
@@ -224,16 +237,33 @@ impl Shape {
                 }
                 (lo, hi)
             }
+            Shape::Slab { vertices, floor, ceiling, .. } => {
+                let mut lo = [f64::INFINITY, f64::INFINITY, *floor];
+                let mut hi = [f64::NEG_INFINITY, f64::NEG_INFINITY, *ceiling];
+                for v in vertices {
+                    lo[0] = lo[0].min(v[0]);
+                    lo[1] = lo[1].min(v[1]);
+                    hi[0] = hi[0].max(v[0]);
+                    hi[1] = hi[1].max(v[1]);
+                }
+                (lo, hi)
+            }
         }
     }
 
     /// True when the shape is convex (its signed distance is then a convex function):
-    /// every kind but a polygon that is not a simple convex polygon. Turn signs alone
+    /// every kind but a polygon (or a slab's outline) that is not a simple convex
+    /// polygon, and a slab with holes. Turn signs alone
     /// are not enough (a pentagram turns the same way at every vertex, twice round):
     /// a convex polygon also winds once, so the x and the y of its edge directions each
     /// change sign at most twice round the loop.
     pub fn is_convex(&self) -> bool {
-        let Shape::Polygon { vertices: v, .. } = self else { return true };
+        let v = match self {
+            Shape::Polygon { vertices, .. } => vertices,
+            Shape::Slab { vertices, holes, .. } if holes.is_empty() => vertices,
+            Shape::Slab { .. } => return false,
+            _ => return true,
+        };
         let n = v.len();
         if n < 3 {
             return false;
@@ -343,6 +373,47 @@ impl Shape {
                 polygon_problem(vertices)
                     .map_or(Ok(()), |why| Err(Error::invalid(format!("{field}.vertices"), vertices, why)))
             }
+            Shape::Slab { vertices, holes, floor, ceiling } => {
+                finite("floor", &[*floor])?;
+                finite("ceiling", &[*ceiling])?;
+                if ceiling <= floor {
+                    return Err(Error::invalid(
+                        format!("{field}.ceiling"),
+                        *ceiling,
+                        format!("must be above the floor = {floor} (a slab of zero or negative thickness)"),
+                    ));
+                }
+                for (j, v) in vertices.iter().enumerate() {
+                    finite(&format!("vertices[{j}]"), v)?;
+                }
+                if let Some(why) = polygon_problem(vertices) {
+                    return Err(Error::invalid(format!("{field}.vertices"), vertices, why));
+                }
+                for (h, ring) in holes.iter().enumerate() {
+                    for (j, v) in ring.iter().enumerate() {
+                        finite(&format!("holes[{h}][{j}]"), v)?;
+                    }
+                    if let Some(why) = polygon_problem(ring) {
+                        return Err(Error::invalid(format!("{field}.holes[{h}]"), ring, why));
+                    }
+                }
+                crate::slab::rings_problem(vertices, holes)
+                    .map_or(Ok(()), |why| Err(Error::invalid(format!("{field}.holes"), holes, why)))
+            }
+        }
+    }
+
+    /// A concave slab's convex pieces (its footprint's [`crate::slab::trapezoids`],
+    /// each between the same floor and ceiling); `None` for every other shape.
+    fn convex_pieces(&self) -> Option<Vec<Shape>> {
+        match self {
+            Shape::Slab { vertices, holes, floor, ceiling } if !self.is_convex() => Some(
+                crate::slab::trapezoids(vertices, holes)
+                    .into_iter()
+                    .map(|v| Shape::Slab { vertices: v, holes: vec![], floor: *floor, ceiling: *ceiling })
+                    .collect(),
+            ),
+            _ => None,
         }
     }
 
@@ -365,6 +436,11 @@ impl Shape {
     /// assert!(!s.segment_clear([-5.0, 2.0, 0.0], [5.0, 2.0, 0.0], 1.0 + 1e-9, 3));
     /// ```
     pub fn segment_clear(&self, a: P3, b: P3, inflation: f64, dim: usize) -> bool {
+        if let Some(pieces) = self.convex_pieces() {
+            // Exact: the segment keeps `inflation >= 0` from the union of the closed
+            // convex pieces exactly when it keeps it from each.
+            return inflation >= 0.0 && pieces.iter().all(|s| s.segment_clear(a, b, inflation, dim));
+        }
         let d = sub(b, a);
         let at = |t: f64| crate::geom::lerp(a, b, t);
         // The value and the slope (d/dt) of f(t) = signed distance - inflation.
@@ -434,6 +510,16 @@ impl Shape {
     /// assert!((d - 1.0).abs() < 1e-9);
     /// ```
     pub fn segment_min_distance(&self, a: P3, b: P3, dim: usize) -> f64 {
+        if let Some(pieces) = self.convex_pieces() {
+            // Outside the union, its distance is the smallest of the pieces' (exact);
+            // a segment that enters it gets the certified bound of the whole.
+            let m = pieces.iter().map(|s| s.segment_min_distance(a, b, dim)).fold(f64::INFINITY, f64::min);
+            if m > 0.0 {
+                return m;
+            }
+            let f = |p: P3| self.signed_distance(p, dim).0;
+            return segment_min_lipschitz(&f, a, b, 1e-6, 1 << 16).min(m);
+        }
         if !self.is_convex() {
             let f = |p: P3| self.signed_distance(p, dim).0;
             return segment_min_lipschitz(&f, a, b, 1e-6, 1 << 16);
@@ -489,6 +575,7 @@ impl Shape {
             Shape::Cylinder { .. } => "cylinder",
             Shape::Box { .. } => "box",
             Shape::Polygon { .. } => "polygon",
+            Shape::Slab { .. } => "slab",
         }
     }
 }
@@ -679,6 +766,7 @@ mod tests {
             Shape::Cylinder { center: [5.0, 5.0, 0.0], radius: 2.0, height: 4.0 },
             Shape::Box { min: [2.0, 3.0, 0.0], max: [6.0, 8.0, 5.0] },
             Shape::Polygon { vertices: vec![[1.0, 1.0], [8.0, 2.0], [4.0, 9.0]], height: Some(6.0) },
+            Shape::Slab { vertices: vec![[1.0, 1.0], [8.0, 2.0], [4.0, 9.0]], holes: vec![], floor: 2.0, ceiling: 6.5 },
         ]
     }
 
@@ -726,6 +814,22 @@ mod tests {
             height: Some(5.0),
         });
         assert!(!concave.last().unwrap().is_convex() && concave[5].is_convex());
+        // A concave slab with a hole, decided through its convex pieces.
+        concave.push(Shape::Slab {
+            vertices: vec![
+                [0.0, 0.0],
+                [10.0, 0.0],
+                [10.0, 10.0],
+                [7.0, 10.0],
+                [7.0, 4.0],
+                [3.0, 4.0],
+                [3.0, 10.0],
+                [0.0, 10.0],
+            ],
+            holes: vec![vec![[1.0, 1.0], [2.5, 1.0], [2.5, 2.5], [1.0, 2.5]]],
+            floor: 1.0,
+            ceiling: 6.0,
+        });
         let (mut clear, mut blocked, mut grazing) = (0, 0, 0);
         for s in &concave {
             for dim in [2, 3] {

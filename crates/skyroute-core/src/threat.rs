@@ -38,12 +38,25 @@ pub struct Threat {
     pub r50: f64,
     /// SAM: width of the ramp inside the rim (default `R/4`).
     pub band: f64,
+    /// Masking by the terrain (`masking = true`): the threat counts only where its
+    /// antenna sees the point ([`crate::line_of_sight`]); `None`: everywhere in range.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub mask: Option<Mask>,
+}
+
+/// A masked threat's antenna: `mast_height` metres above the ground under its centre.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Mask {
+    /// Always `true` (the scenario-file key this is written back as).
+    pub masking: bool,
+    /// Height of the antenna above the ground (default 10 m).
+    pub mast_height: f64,
 }
 
 impl Threat {
     /// A threat with the default fall-off (`r50 = R/2`, `band = R/4`).
     pub fn new(kind: ThreatKind, center: P3, radius: f64, intensity: f64) -> Self {
-        Threat { kind, center, radius, intensity, r50: radius / 2.0, band: radius / 4.0 }
+        Threat { kind, center, radius, intensity, r50: radius / 2.0, band: radius / 4.0, mask: None }
     }
 
     /// Distance from the centre, over the world's dimensions.
@@ -66,7 +79,8 @@ impl Threat {
     }
 }
 
-/// Sum of the densities of all threats at `p` (overlapping threats add).
+/// Sum of the densities of all threats at `p` (overlapping threats add), masking
+/// ignored (a world's [`crate::world::World::threat_density`] applies it).
 #[inline]
 pub fn total_density(threats: &[Threat], p: P3, dim: usize) -> f64 {
     threats.iter().map(|t| t.density(p, dim)).sum()

@@ -153,10 +153,37 @@ impl World {
         d
     }
 
-    /// Sum of the threat densities at `p`.
+    /// Sum of the threat densities at `p`; a masked threat ([`Threat::mask`]) adds its
+    /// density only where its antenna sees `p` over the terrain and the solid obstacles
+    /// ([`crate::line_of_sight::clear`], exact).
     #[inline]
     pub fn threat_density(&self, p: P3) -> f64 {
-        total_density(&self.threats, p, self.dim)
+        if self.threats.iter().all(|t| t.mask.is_none()) {
+            return total_density(&self.threats, p, self.dim);
+        }
+        self.threats.iter().map(|t| self.seen_density(t, p)).sum()
+    }
+
+    /// The density of `t` at `p`, zero where `t` is masked and does not see `p`.
+    pub fn seen_density(&self, t: &Threat, p: P3) -> f64 {
+        let d = t.density(p, self.dim);
+        match t.mask {
+            Some(m)
+                if d > 0.0
+                    && !crate::line_of_sight::clear(self.terrain.as_ref(), &self.obstacles, self.antenna(t, m), p) =>
+            {
+                0.0
+            }
+            _ => d,
+        }
+    }
+
+    /// Where the antenna of a masked threat is: `mast_height` above the ground (the
+    /// terrain, else z = 0) under the threat's centre.
+    pub fn antenna(&self, t: &Threat, m: crate::threat::Mask) -> P3 {
+        let (x, y) = (t.center[0], t.center[1]);
+        let ground = self.terrain.as_ref().map_or(0.0, |g| g.height(x, y));
+        [x, y, ground + m.mast_height]
     }
 
     /// Extent of each axis.

@@ -46,6 +46,23 @@ fn polygon() -> impl Strategy<Value = Vec<[f64; 2]>> {
         })
 }
 
+/// A polygon slab between a floor and a ceiling: a star-shaped outline (concave or
+/// convex); a convex one may have a hole, the outline shrunk to a third about its
+/// vertices' mean (inside it, since a convex polygon is star-shaped about that point).
+fn slab() -> impl Strategy<Value = Shape> {
+    (polygon(), any::<bool>(), -1.0..4.0f64, 0.5..6.0f64).prop_map(|(v, hole, floor, thick)| {
+        let n = v.len() as f64;
+        let c = [v.iter().map(|p| p[0]).sum::<f64>() / n, v.iter().map(|p| p[1]).sum::<f64>() / n];
+        let convex = Shape::Polygon { vertices: v.clone(), height: None }.is_convex();
+        let holes = if hole && convex {
+            vec![v.iter().map(|p| [c[0] + (p[0] - c[0]) / 3.0, c[1] + (p[1] - c[1]) / 3.0]).collect()]
+        } else {
+            vec![]
+        };
+        Shape::Slab { vertices: v, holes, floor, ceiling: floor + thick }
+    })
+}
+
 /// A valid shape of any kind.
 fn shape() -> impl Strategy<Value = Shape> {
     prop_oneof![
@@ -56,6 +73,7 @@ fn shape() -> impl Strategy<Value = Shape> {
         (point(), 0.05..6.0f64, 0.05..6.0f64, 0.05..6.0f64)
             .prop_map(|(c, a, b, d)| Shape::Box { min: c, max: [c[0] + a, c[1] + b, c[2] + d] }),
         (polygon(), prop::option::of(0.5..8.0f64)).prop_map(|(v, h)| Shape::Polygon { vertices: v, height: h }),
+        slab(),
     ]
 }
 

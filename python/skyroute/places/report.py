@@ -75,6 +75,9 @@ class ImportReport:
     repaired: int = 0
     holes_split: int = 0
     outside: int = 0
+    #: Features ``select`` left out, and airspaces whose floor is above the world.
+    unselected: int = 0
+    above: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -87,6 +90,8 @@ class ImportReport:
             "repaired": self.repaired,
             "holes_split": self.holes_split,
             "outside": self.outside,
+            "unselected": self.unselected,
+            "above": self.above,
         }
 
 
@@ -134,7 +139,7 @@ def lines_of(d: dict[str, Any]) -> list[str]:
     for i in d.get("imports") or []:
         line = (
             f"import {i['file']} ({i['kind']}): {i['features']} features -> "
-            f"{i['polygons']} polygons"
+            f"{i['polygons']} {'slabs' if i['kind'] == 'airspace' else 'polygons'}"
         )
         if i["kind"] == "buildings":
             h = i["heights"]
@@ -148,6 +153,8 @@ def lines_of(d: dict[str, Any]) -> list[str]:
                 ("repaired", "repaired"),
                 ("holes_split", "split at holes"),
                 ("outside", "outside the bounds"),
+                ("unselected", "not selected"),
+                ("above", "above the world"),
             )
             if i.get(k)
         ]

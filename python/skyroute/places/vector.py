@@ -1,5 +1,6 @@
 """``[[world.import]]``: buildings and no-fly zones from vector files, as polygon
-obstacles the core already has.
+obstacles the core already has, and airspaces as polygon slabs
+(:mod:`skyroute.places.airspace`).
 
 .. code-block:: toml
 
@@ -14,6 +15,7 @@ obstacles the core already has.
     # default_height = 10.0
     # strict = false                # a bad height tag: an error, not the fallback
     # make_valid = false            # repair invalid polygons (shapely.make_valid)
+    # select = { military = ["danger_area"] }  # only features whose tags match
 
 Coordinates in any CRS go to longitude / latitude with pyproj and then to the local ENU
 frame with pymap3d, each in one vectorised call over every vertex of the file
@@ -68,8 +70,14 @@ _KEYS = {
     "default_height",
     "strict",
     "make_valid",
+    "select",
+    "floor_key",
+    "ceiling_key",
+    "floor_ref",
+    "ceiling_ref",
 }
-_KINDS = ("buildings", "no_fly")
+_KINDS = ("buildings", "no_fly", "airspace")
+_REFS = ("amsl", "agl")
 _OSM = (".osm", ".osm.bz2", ".osm.gz", ".osm.pbf", ".pbf", ".osc", ".o5m")
 _NUMBER = re.compile(r"^\s*([-+]?\d+(?:\.\d*)?|[-+]?\.\d+)\s*(m|metres|meters)?\s*$", re.I)
 
@@ -104,6 +112,11 @@ def read_features(
     areas (closed ways and multipolygon relations; ``building=*`` for buildings) through
     osmium, other formats through pyogrio. Geometries are a shapely array."""
     shapely = gis("shapely", "vector imports")
+    from skyroute.places.airspace import is_openair, read_openair
+
+    if is_openair(path):
+        geoms, tags, ids = read_openair(path, name, field)
+        return geoms, tags, ids, "EPSG:4326"
     if _is_osm(path):
         osmium = gis("osmium", "OSM imports")
         wkb, tags, ids = [], [], []
@@ -255,6 +268,11 @@ def _spec(item: Any, i: int) -> dict[str, Any]:
         "default_height": item.get("default_height", 10.0),
         "strict": item.get("strict", False),
         "make_valid": item.get("make_valid", False),
+        "select": item.get("select", {}),
+        "floor_key": item.get("floor_key", "floor"),
+        "ceiling_key": item.get("ceiling_key", "ceiling"),
+        "floor_ref": item.get("floor_ref", "amsl"),
+        "ceiling_ref": item.get("ceiling_ref", "amsl"),
     }
     for k in ("m_per_level", "default_height"):
         v = spec[k]
@@ -269,7 +287,24 @@ def _spec(item: Any, i: int) -> dict[str, Any]:
                 field=f"{f}.{k}",
                 value=repr(spec[k]),
             )
-    for k in ("height_key", "levels_key", "layer", "crs"):
+    for k in ("floor_ref", "ceiling_ref"):
+        if spec[k] not in _REFS:
+            raise InvalidValueError(
+                f"{f}.{k} = {spec[k]!r}: must be one of {', '.join(_REFS)}",
+                field=f"{f}.{k}",
+                value=repr(spec[k]),
+            )
+    sel = spec["select"]
+    if not isinstance(sel, dict) or not all(
+        isinstance(v, (str, list)) and (isinstance(v, str) or all(isinstance(x, str) for x in v))
+        for v in sel.values()
+    ):
+        raise InvalidValueError(
+            f'{f}.select = {sel!r}: must be a table of tag = value or [values] ("*": any)',
+            field=f"{f}.select",
+            value=repr(sel),
+        )
+    for k in ("height_key", "levels_key", "layer", "crs", "floor_key", "ceiling_key"):
         if spec[k] is not None and not isinstance(spec[k], str):
             raise InvalidValueError(
                 f"{f}.{k} = {spec[k]!r}: must be a string", field=f"{f}.{k}", value=repr(spec[k])
@@ -277,18 +312,100 @@ def _spec(item: Any, i: int) -> dict[str, Any]:
     return spec
 
 
-def _ground(terrain: TerrainReport | None, bounds: tuple[float, float, float, float]) -> float:
-    """The highest terrain node of the cells under a footprint's bounding box (the
-    bilinear ground in a cell never exceeds its highest corner); 0 without a terrain."""
+def _ground_range(
+    terrain: TerrainReport | None, bounds: tuple[float, float, float, float]
+) -> tuple[float, float]:
+    """The lowest and highest terrain nodes of the cells under a footprint's bounding box
+    (the bilinear ground in a cell stays between its corners); 0 without a terrain."""
     if terrain is None:
-        return 0.0
+        return 0.0, 0.0
     nx, ny = terrain.heights.shape
     r, (ox, oy) = terrain.resolution, terrain.origin
     i0 = int(np.clip(np.floor((bounds[0] - ox) / r), 0, nx - 1))
     i1 = int(np.clip(np.ceil((bounds[2] - ox) / r), 0, nx - 1))
     j0 = int(np.clip(np.floor((bounds[1] - oy) / r), 0, ny - 1))
     j1 = int(np.clip(np.ceil((bounds[3] - oy) / r), 0, ny - 1))
-    return float(terrain.heights[i0 : i1 + 1, j0 : j1 + 1].max())
+    cells = terrain.heights[i0 : i1 + 1, j0 : j1 + 1]
+    return float(cells.min()), float(cells.max())
+
+
+def _ground(terrain: TerrainReport | None, bounds: tuple[float, float, float, float]) -> float:
+    """The highest terrain node of the cells under a footprint's bounding box: a
+    building's base."""
+    return _ground_range(terrain, bounds)[1]
+
+
+def _selected(tags: dict[str, Any], select: dict[str, Any]) -> bool:
+    """True when every ``select`` key's tag is one of its values (``"*"``: present)."""
+    for key, want in select.items():
+        v = tags.get(key)
+        if v is None or (isinstance(v, float) and math.isnan(v)):
+            return False
+        values = [want] if isinstance(want, str) else want
+        if "*" not in values and str(v) not in values:
+            return False
+    return True
+
+
+def _world_z(raw: dict[str, Any]) -> tuple[float, float]:
+    b = raw["world"].get("bounds")
+    try:
+        return float(b[2][0]), float(b[2][1])
+    except (TypeError, ValueError, IndexError, KeyError):
+        return 0.0, 0.0
+
+
+def _airspace_z(
+    tags: dict[str, Any],
+    spec: dict[str, Any],
+    where: str,
+    field: str,
+    name: str,
+    geom: Any,
+    terrain: TerrainReport | None,
+    raw: dict[str, Any],
+    openair: bool,
+) -> tuple[float, float]:
+    """The local floor and ceiling of an airspace feature (``airspace.slab_heights``)."""
+    from skyroute.places.airspace import parse_altitude, slab_heights
+
+    alts = []
+    for key, ref in (
+        (spec["floor_key"], spec["floor_ref"]),
+        (spec["ceiling_key"], spec["ceiling_ref"]),
+    ):
+        text = tags.get(key)
+        alt = parse_altitude(text, bare_unit_m=0.3048 if openair else 1.0)
+        if alt is None:
+            raise data_error(
+                f"{where}: {key} = {text!r} is not an altitude (a number of metres, or "
+                "SFC, UNL, FL95, 1500ft AMSL, 500 ft AGL, 300 m)",
+                field,
+                name,
+            )
+        alts.append((alt[0], alt[1] or ref))
+    origin = origin_required(raw, field)
+    ring = (
+        np.asarray(geom.exterior.coords)
+        if geom.geom_type == "Polygon"
+        else np.asarray([c for p in geom.geoms for c in p.exterior.coords])
+    )
+    lon, lat = lonlat_of_enu(ring[:, 0], ring[:, 1], origin)
+    floor, ceiling = slab_heights(
+        alts[0],
+        alts[1],
+        np.column_stack([lon, lat]),
+        _ground_range(terrain, geom.bounds),
+        origin,
+        _world_z(raw),
+    )
+    if ceiling <= floor:
+        raise data_error(
+            f"{where}: its ceiling (z = {ceiling:g}) is not above its floor (z = {floor:g})",
+            field,
+            name,
+        )
+    return floor, ceiling
 
 
 def _import_one(
@@ -299,6 +416,8 @@ def _import_one(
     terrain: TerrainReport | None,
 ) -> tuple[list[dict[str, Any]], ImportReport, list[str]]:
     shapely = gis("shapely", "vector imports")
+    from skyroute.places.airspace import is_openair
+
     spec = _spec(item, i)
     field = f"world.import[{i}].file"
     name = item.get("file")
@@ -321,6 +440,9 @@ def _import_one(
         if not keep[k]:
             rep.outside += 1
             continue
+        if not _selected(tags[k], spec["select"]):
+            rep.unselected += 1
+            continue
         if not valid[k]:
             if not spec["make_valid"]:
                 raise data_error(
@@ -333,6 +455,28 @@ def _import_one(
             rep.repaired += 1
         polys = _polygons(g)
         if not polys:
+            continue
+        if spec["kind"] == "airspace":
+            floor, ceiling = _airspace_z(
+                tags[k], spec, ids[k], field, name, g, terrain, raw, is_openair(path)
+            )
+            if floor >= _world_z(raw)[1]:
+                rep.above += 1
+                continue
+            for p in polys:
+                q = shapely.remove_repeated_points(p, 1e-6)
+                obstacles.append(
+                    {
+                        "kind": "slab",
+                        "vertices": np.round(np.asarray(q.exterior.coords)[:-1], 4).tolist(),
+                        "holes": [
+                            np.round(np.asarray(h.coords)[:-1], 4).tolist() for h in q.interiors
+                        ],
+                        "floor": floor,
+                        "ceiling": ceiling,
+                    }
+                )
+                sources.append(f"{name}: {ids[k]}")
             continue
         top = None
         if spec["kind"] == "buildings":

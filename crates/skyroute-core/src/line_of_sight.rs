@@ -1,0 +1,114 @@
+//! Line of sight over the terrain and the solid obstacles: what a radar masked by the
+//! terrain (`[[world.threats]] masking = true`) sees.
+//!
+//! The sight line from the radar's antenna (`eye`) to a point `p` is clear when no part
+//! of the straight segment between them lies below the bilinear terrain
+//! ([`Terrain::segment_min_above`]: exact, the segment cut at the height grid's lines
+//! and the quadratic of each piece minimised in closed form) and none enters a solid
+//! obstacle ([`Shape::segment_clear`] at zero inflation: exact). Regulatory volumes are
+//! not solid and do not mask: a slab (an airspace) and a polygon without a height (a
+//! no-fly zone over the whole altitude range).
+//!
+//! ```
+//! use skyroute_core::line_of_sight::clear;
+//! use skyroute_core::terrain::Terrain;
+//! // A ridge 50 m high at x = 100, the ground at 0 at x = 0 and x = 200.
+//! let t = Terrain::new([0.0, 0.0], 100.0, 3, 2, vec![0.0, 50.0, 0.0, 0.0, 50.0, 0.0]).unwrap();
+//! let eye = [0.0, 50.0, 10.0];
+//! assert!(!clear(Some(&t), &[], eye, [200.0, 50.0, 20.0])); // behind the ridge, low
+//! assert!(clear(Some(&t), &[], eye, [200.0, 50.0, 95.0]));  // high enough to be seen
+//! ```
+
+use crate::geom::P3;
+use crate::shapes::Shape;
+use crate::terrain::Terrain;
+
+/// True when `shape` is solid matter that blocks a sight line (see the module doc).
+pub fn masks(shape: &Shape) -> bool {
+    !matches!(shape, Shape::Slab { .. } | Shape::Polygon { height: None, .. })
+}
+
+/// True when the sight line from `eye` to `p` is clear of the terrain and of every
+/// solid obstacle (3D). Touching the ground or an obstacle's surface still sees.
+pub fn clear(terrain: Option<&Terrain>, obstacles: &[Shape], eye: P3, p: P3) -> bool {
+    if let Some(t) = terrain {
+        if t.segment_min_above(eye, p) < 0.0 {
+            return false;
+        }
+    }
+    let lo = [eye[0].min(p[0]), eye[1].min(p[1]), eye[2].min(p[2])];
+    let hi = [eye[0].max(p[0]), eye[1].max(p[1]), eye[2].max(p[2])];
+    obstacles.iter().filter(|s| masks(s)).all(|s| {
+        let (a, b) = s.aabb();
+        let apart = (0..3).any(|k| b[k] < lo[k] || a[k] > hi[k]);
+        apart || s.segment_clear(eye, p, 0.0, 3)
+    })
+}
+
+/// A brute-force sight line, for tests: `n + 1` evenly spaced samples of the segment,
+/// each above the terrain and outside every solid obstacle.
+pub fn clear_sampled(terrain: Option<&Terrain>, obstacles: &[Shape], eye: P3, p: P3, n: usize) -> bool {
+    (0..=n).all(|i| {
+        let q = crate::geom::lerp(eye, p, i as f64 / n as f64);
+        terrain.is_none_or(|t| q[2] >= t.height(q[0], q[1]))
+            && obstacles.iter().filter(|s| masks(s)).all(|s| s.signed_distance(q, 3).0 >= 0.0)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn agrees_with_dense_sampling_over_a_ridge() {
+        // A ridge along y with a saddle, on a 20 x 20 grid at 10 m; a building on top.
+        let (nx, ny, res) = (21, 21, 10.0);
+        let mut h = vec![0.0; nx * ny];
+        for iy in 0..ny {
+            for ix in 0..nx {
+                let x = ix as f64 * res - 100.0;
+                let y = iy as f64 * res - 100.0;
+                h[ix + nx * iy] = 60.0 * (-(x / 25.0).powi(2)).exp() * (1.0 - 0.5 * (-(y / 40.0).powi(2)).exp());
+            }
+        }
+        let t = Terrain::new([0.0, 0.0], res, nx, ny, h).unwrap();
+        let obstacles = vec![
+            Shape::Box { min: [150.0, 40.0, 0.0], max: [160.0, 60.0, 40.0] },
+            Shape::Slab {
+                vertices: vec![[0.0, 0.0], [200.0, 0.0], [200.0, 200.0]],
+                holes: vec![],
+                floor: 0.0,
+                ceiling: 300.0,
+            },
+        ];
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+        let (mut seen, mut hidden, mut close) = (0, 0, 0);
+        for _ in 0..1500 {
+            let eye = [rng.random_range(0.0..60.0), rng.random_range(0.0..200.0), 0.0];
+            let eye = [eye[0], eye[1], t.height(eye[0], eye[1]) + 10.0];
+            let x = rng.random_range(120.0..200.0);
+            let y = rng.random_range(0.0..200.0);
+            let p = [x, y, t.height(x, y) + rng.random_range(0.0..80.0)];
+            let exact = clear(Some(&t), &obstacles, eye, p);
+            let fine = clear_sampled(Some(&t), &obstacles, eye, p, 20_000);
+            let coarse_margin = |dz: f64| {
+                let up = [p[0], p[1], p[2] + dz];
+                let down = [p[0], p[1], p[2] - dz];
+                clear_sampled(Some(&t), &obstacles, eye, up, 20_000)
+                    == clear_sampled(Some(&t), &obstacles, eye, down, 20_000)
+            };
+            if exact != fine {
+                // Only a grazing line may differ from 20,000 samples: moving the target
+                // by 1 cm must flip the sampled answer.
+                assert!(!coarse_margin(0.01), "{eye:?} -> {p:?}: exact {exact}, sampled {fine}");
+                close += 1;
+            } else if exact {
+                seen += 1;
+            } else {
+                hidden += 1;
+            }
+        }
+        assert!(seen > 200 && hidden > 300 && close < 5, "{seen} seen, {hidden} hidden, {close} grazing");
+    }
+}
