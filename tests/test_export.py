@@ -135,6 +135,7 @@ def test_simplify_keeps_only_vertices_of_the_plan():
 
 def test_qgc_plan_structure():
     plan = plan_3d()
+    plan["scenario"]["constraints"] = {"h_max": 28.0}
     doc = json.loads(export_plan(plan, "qgc"))
     assert doc["fileType"] == "Plan" and doc["version"] == 1 and doc["groundStation"]
     m = doc["mission"]
@@ -153,17 +154,20 @@ def test_qgc_plan_structure():
     assert m["items"][0]["params"][6] >= 2.5
     fence = doc["geoFence"]
     assert fence["version"] == 2
-    # hemisphere and cylinder -> circles; box and polygon -> polygons; all exclusion
-    assert len(fence["circles"]) == 2 and len(fence["polygons"]) == 2
+    # Only the shapes that reach h_max = 28 are fences (the plan flies over the others):
+    # the cylinder (to 30 m) a circle, the polygon (to 60 m) a polygon; all exclusion.
+    assert len(fence["circles"]) == 1 and len(fence["polygons"]) == 1
     assert not any(f["inclusion"] for f in fence["circles"] + fence["polygons"])
-    assert fence["circles"][1]["circle"]["radius"] == 4
+    assert fence["circles"][0]["circle"]["radius"] == 4
     assert doc["rallyPoints"]["version"] == 2 and len(doc["rallyPoints"]["points"]) == 2
 
 
 def test_qgc_ardupilot_rtl_and_bounds_fence():
+    plan = plan_3d()
+    plan["scenario"]["constraints"] = {"h_max": 8.0}  # every obstacle reaches it
     doc = json.loads(
         export_plan(
-            plan_3d(), "qgc", firmware="ardupilot", end="rtl", bounds_fence=True, takeoff_alt_m=15
+            plan, "qgc", firmware="ardupilot", end="rtl", bounds_fence=True, takeoff_alt_m=15
         )
     )
     m = doc["mission"]
@@ -174,6 +178,7 @@ def test_qgc_ardupilot_rtl_and_bounds_fence():
 
 def test_qgc_fence_round_trip():
     plan = plan_3d()
+    plan["scenario"]["constraints"] = {"h_max": 8.0}  # every obstacle reaches it: all fences
     back = read_qgc(export_plan(plan, "qgc"))
     (inc, c, r), (_, c2, r2) = back["fence_circles"]
     assert not inc and math.dist(c, [20, 25]) < TOL_M and r == 8

@@ -86,12 +86,34 @@ def _cmd_export(args: argparse.Namespace) -> int:
     opts: dict[str, Any] = {"simplify": not args.no_simplify, "altitude_m": args.altitude}
     if args.origin:
         opts["origin"] = _origin(args.origin)
+    from skyroute.export.mission import check_complete, terrain_of_scenario
+
+    if not check_complete(plan, args.allow_incomplete):
+        print(
+            f"skyroute: warning: the plan's status is {plan.get('status')!r}: it does not "
+            "reach its goal"
+            + (
+                "; the mission ends with "
+                + ("a hold" if args.end == "hold" else "a return to launch")
+                if args.format in ("qgc", "wpl")
+                else ""
+            ),
+            file=sys.stderr,
+        )
     if args.format in ("qgc", "wpl"):
-        opts.update(firmware=args.firmware, end=args.end)
+        opts.update(firmware=args.firmware, end=args.end, altitude_frame=args.altitude_frame)
+        opts["allow_incomplete"] = args.allow_incomplete
         if args.takeoff_alt is not None:
             opts["takeoff_alt_m"] = args.takeoff_alt
         if args.format == "qgc" and args.bounds_fence:
             opts["bounds_fence"] = True
+        if args.scenario:
+            opts["terrain"] = terrain_of_scenario(args.scenario)
+        if args.format == "qgc":
+            from skyroute.export.fences import fence_selection
+
+            for line in fence_selection(plan).lines():
+                print(line, file=sys.stderr)
     text = export_plan(plan, args.format, **opts)
     _write(text, out, args.format, force=args.force)
     return 0
@@ -203,7 +225,30 @@ def add_subcommands(sub: Any) -> None:
         help="qgc/wpl: autopilot (default px4)",
     )
     e.add_argument(
-        "--end", choices=("land", "rtl"), default="land", help="qgc/wpl: last item (default land)"
+        "--end",
+        choices=("land", "rtl", "hold"),
+        default="land",
+        help="qgc/wpl: last item (default land; an incomplete plan never lands: rtl)",
+    )
+    e.add_argument(
+        "--altitude-frame",
+        choices=("relative", "amsl", "terrain"),
+        default="relative",
+        help="qgc/wpl: the items' altitudes above home (MAV_FRAME_GLOBAL_RELATIVE_ALT), above "
+        "mean sea level (MAV_FRAME_GLOBAL) or above the terrain (MAV_FRAME_GLOBAL_TERRAIN_ALT, "
+        "heights from --scenario's DEM)",
+    )
+    e.add_argument(
+        "--scenario",
+        metavar="FILE",
+        help="qgc/wpl: the scenario the plan was made from (its terrain, for "
+        "--altitude-frame terrain)",
+    )
+    e.add_argument(
+        "--allow-incomplete",
+        action="store_true",
+        help="export a plan that does not reach its goal (status other than exact; refused "
+        "with exit status 2 otherwise), ending with a hold or RTL",
     )
     e.add_argument(
         "--takeoff-alt", type=float, metavar="M", help="qgc/wpl: takeoff altitude above home"

@@ -38,7 +38,7 @@ def footprint(shape: dict[str, Any]) -> tuple[str, Any]:
     if kind == "box" and "min" in shape and "max" in shape:
         lo, hi = [float(v) for v in shape["min"]], [float(v) for v in shape["max"]]
         return "polygon", [[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]]
-    if kind == "polygon" and shape.get("vertices"):
+    if kind in ("polygon", "slab") and shape.get("vertices"):
         vs = [[float(v[0]), float(v[1])] for v in shape["vertices"]]
         area = sum(a[0] * b[1] - b[0] * a[1] for a, b in zip(vs, vs[1:] + vs[:1], strict=True))
         return "polygon", vs if area >= 0 else vs[::-1]

@@ -32,7 +32,7 @@ pub fn masks(shape: &Shape) -> bool {
 /// solid obstacle (3D). Touching the ground or an obstacle's surface still sees.
 pub fn clear(terrain: Option<&Terrain>, obstacles: &[Shape], eye: P3, p: P3) -> bool {
     if let Some(t) = terrain {
-        if t.segment_min_above(eye, p) < 0.0 {
+        if !above_terrain(t, eye, p) {
             return false;
         }
     }
@@ -43,6 +43,83 @@ pub fn clear(terrain: Option<&Terrain>, obstacles: &[Shape], eye: P3, p: P3) -> 
         let apart = (0..3).any(|k| b[k] < lo[k] || a[k] > hi[k]);
         apart || s.segment_clear(eye, p, 0.0, 3)
     })
+}
+
+/// True when no point of the segment `a`-`b` lies below the bilinear terrain
+/// (`z >= height(x, y)` all along), as `Terrain::segment_min_above(a, b) >= 0` but
+/// without allocating and stopping at the first piece that dips below: the segment's
+/// parameter is walked through the grid lines it crosses (x and y crossings merged in
+/// order), and on each piece between crossings the height above the ground is a
+/// quadratic whose minimum is found in closed form. A segment wholly above the highest
+/// terrain point is clear at once.
+pub fn above_terrain(t: &Terrain, a: P3, b: P3) -> bool {
+    if a[2].min(b[2]) >= t.max_height {
+        return true;
+    }
+    let g = |s: f64| {
+        let q = crate::geom::lerp(a, b, s);
+        q[2] - t.height(q[0], q[1])
+    };
+    if g(0.0) < 0.0 || g(1.0) < 0.0 {
+        return false;
+    }
+    // Per axis: the grid coordinates of the ends, the next grid line crossed (an index
+    // inside the grid: the height is clamped outside it, so no kink there) and the step.
+    let axis = |k: usize, n: usize| -> (f64, f64, f64, f64) {
+        let fa = (a[k] - t.origin[k]) / t.resolution;
+        let fb = (b[k] - t.origin[k]) / t.resolution;
+        let hi = (n - 1) as f64;
+        if fb > fa {
+            (fa, fb, (fa.floor() + 1.0).max(0.0), 1.0)
+        } else if fb < fa {
+            (fa, fb, (fa.ceil() - 1.0).min(hi), -1.0)
+        } else {
+            (fa, fb, f64::NAN, 0.0)
+        }
+    };
+    let crossing = |(fa, fb, i, d): (f64, f64, f64, f64), n: usize| -> f64 {
+        let inside = if d > 0.0 { i <= (n - 1) as f64 && i < fb } else { d < 0.0 && i >= 0.0 && i > fb };
+        if inside {
+            (i - fa) / (fb - fa)
+        } else {
+            f64::INFINITY
+        }
+    };
+    let (mut ax, mut ay) = (axis(0, t.nx), axis(1, t.ny));
+    let mut t0 = 0.0f64;
+    let mut g0 = g(0.0);
+    loop {
+        let next_x = crossing(ax, t.nx);
+        let next_y = crossing(ay, t.ny);
+        let t1 = next_x.min(next_y).min(1.0);
+        if t1 > t0 {
+            let tm = 0.5 * (t0 + t1);
+            let (gm, g1) = (g(tm), g(t1));
+            if gm < 0.0 || g1 < 0.0 {
+                return false;
+            }
+            // The parabola through the three values: its vertex, if inside the piece.
+            let h = 0.5 * (t1 - t0);
+            let c2 = (g0 - 2.0 * gm + g1) / (2.0 * h * h);
+            if c2 > 0.0 {
+                let tv = tm - (g1 - g0) / (4.0 * h * c2);
+                if tv > t0 && tv < t1 && g(tv) < 0.0 {
+                    return false;
+                }
+            }
+            g0 = g1;
+            t0 = t1;
+        }
+        if t1 >= 1.0 {
+            return true;
+        }
+        if next_x <= t1 {
+            ax.2 += ax.3;
+        }
+        if next_y <= t1 {
+            ay.2 += ay.3;
+        }
+    }
 }
 
 /// A brute-force sight line, for tests: `n + 1` evenly spaced samples of the segment,
@@ -59,6 +136,24 @@ pub fn clear_sampled(terrain: Option<&Terrain>, obstacles: &[Shape], eye: P3, p:
 mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn the_walk_agrees_with_the_terrain_minimum() {
+        let (nx, ny) = (9, 7);
+        let h: Vec<f64> = (0..nx * ny).map(|i| ((i * 37 % 11) as f64) * 3.0).collect();
+        let t = Terrain::new([-5.0, 3.0], 4.0, nx, ny, h).unwrap();
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+        let mut differ = 0;
+        for _ in 0..20_000 {
+            let mut r = || [rng.random_range(-15.0..45.0), rng.random_range(-5.0..40.0), rng.random_range(0.0..35.0)];
+            let (a, b) = (r(), r());
+            let m = t.segment_min_above(a, b);
+            if m.abs() > 1e-9 && (m >= 0.0) != above_terrain(&t, a, b) {
+                differ += 1;
+            }
+        }
+        assert_eq!(differ, 0);
+    }
 
     #[test]
     fn agrees_with_dense_sampling_over_a_ridge() {

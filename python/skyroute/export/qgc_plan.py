@@ -1,10 +1,12 @@
 """The QGroundControl ``.plan`` file (JSON): the writer, and the one reader that both
 :func:`read_qgc` and the scenario import (:mod:`skyroute.qgc`) use.
 
-The writer puts a takeoff, one ``NAV_WAYPOINT`` per waypoint and a land or RTL in frame 3
-(altitude relative to home, see :mod:`skyroute.export.mission`), the no-fly obstacles as
-exclusion geofence polygons and circles (their footprints, :mod:`skyroute.footprint`),
-and rally points at the start and the goal. It loads into QGroundControl for PX4
+The writer puts a takeoff, one ``NAV_WAYPOINT`` per waypoint (with the speed changes and
+the acceptance radius of :mod:`skyroute.export.mission`) and a land, RTL or hold in the
+chosen altitude frame (relative to home by default), the obstacles that the plan cannot
+fly over or under as exclusion geofence polygons and circles (their footprints,
+:mod:`skyroute.footprint`; which ones: :mod:`skyroute.export.fences`), and rally points at
+the start and the goal. It loads into QGroundControl for PX4
 (``firmware="px4"``, the default) or ArduPilot.
 
 The reader (:func:`read_qgc_doc`) checks what it reads and raises
@@ -30,6 +32,7 @@ import json
 import math
 from typing import Any
 
+from skyroute.export.fences import bounds_fence_ring, fence_selection
 from skyroute.export.geometry import (
     ExportError,
     geodetic,
@@ -38,13 +41,16 @@ from skyroute.export.geometry import (
     start_goal,
 )
 from skyroute.export.mission import (
+    ALTITUDE_FRAMES,
     FIRMWARE,
     MAV_CMD_NAV_TAKEOFF,
     MAV_CMD_NAV_WAYPOINT,
     MAV_TYPE_QUADROTOR,
+    QGC_ALTITUDE_MODE,
     RELATIVE_FRAMES,
     altitude_amsl,
     mission_items,
+    mission_waypoints,
 )
 from skyroute.footprint import footprint
 from skyroute.geo import GeoError, geodetic_to_enu, parse_origin
@@ -72,7 +78,9 @@ def write_qgc(plan: dict[str, Any], origin: tuple[float, float, float], **opts: 
     uav = sc.get("uav") or {}
     v = float(uav.get("v_max", 5.0) or 5.0)
     circles, polygons = [], []
-    for ob in sc.get("obstacles") or []:
+    obstacles = sc.get("obstacles") or []
+    for i in fence_selection(plan).fenced:
+        ob = obstacles[i]
         kind, shape = footprint(ob)
         if kind == "circle":
             [(lat, lon, _)] = geodetic([shape[0]], origin)
@@ -94,7 +102,15 @@ def write_qgc(plan: dict[str, Any], origin: tuple[float, float, float], **opts: 
     if o.get("bounds_fence"):
         b = sc.get("bounds")
         if b:
-            ring = [[b[0][0], b[1][0]], [b[0][1], b[1][0]], [b[0][1], b[1][1]], [b[0][0], b[1][1]]]
+            # Home (the origin), the takeoff and the landing strictly inside, with a margin.
+            wps = mission_waypoints(plan, origin=origin, **_wp_opts(o))
+            ends = [
+                [0.0, 0.0],
+                wps[0][:2],
+                wps[-1][:2],
+                *[p[:2] for p in start_goal(plan, o["altitude_m"])],
+            ]
+            ring = bounds_fence_ring(b, ends, float(o.get("fence_margin_m", 5.0)))
             polygons.append(
                 {
                     "inclusion": True,
@@ -111,7 +127,9 @@ def write_qgc(plan: dict[str, Any], origin: tuple[float, float, float], **opts: 
         "mission": {
             "cruiseSpeed": float(o.get("cruise_speed", v)),
             "firmwareType": FIRMWARE[firmware],
-            "globalPlanAltitudeMode": 1,
+            "globalPlanAltitudeMode": QGC_ALTITUDE_MODE[
+                ALTITUDE_FRAMES[str(o.get("altitude_frame", "relative")).lower()]
+            ],
             "hoverSpeed": float(o.get("hover_speed", v)),
             "items": items,
             "plannedHomePosition": [origin[0], origin[1], origin[2]],
@@ -122,6 +140,11 @@ def write_qgc(plan: dict[str, Any], origin: tuple[float, float, float], **opts: 
         "version": 1,
     }
     return json.dumps(doc, indent=4) + "\n"
+
+
+def _wp_opts(o: dict[str, Any]) -> dict[str, Any]:
+    keys = ("simplify", "altitude_m", "takeoff_alt_m", "skip_ground_start")
+    return {k: o[k] for k in keys if k in o}
 
 
 # ---------------------------------------------------------------------------------------
