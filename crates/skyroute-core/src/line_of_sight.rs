@@ -21,7 +21,7 @@
 
 use crate::geom::P3;
 use crate::shapes::Shape;
-use crate::terrain::Terrain;
+use crate::terrain::{Terrain, BLOCK};
 
 /// True when `shape` is solid matter that blocks a sight line (see the module doc).
 pub fn masks(shape: &Shape) -> bool {
@@ -45,81 +45,118 @@ pub fn clear(terrain: Option<&Terrain>, obstacles: &[Shape], eye: P3, p: P3) -> 
     })
 }
 
-/// True when no point of the segment `a`-`b` lies below the bilinear terrain
-/// (`z >= height(x, y)` all along), as `Terrain::segment_min_above(a, b) >= 0` but
-/// without allocating and stopping at the first piece that dips below: the segment's
-/// parameter is walked through the grid lines it crosses (x and y crossings merged in
-/// order), and on each piece between crossings the height above the ground is a
-/// quadratic whose minimum is found in closed form. A segment wholly above the highest
-/// terrain point is clear at once.
-pub fn above_terrain(t: &Terrain, a: P3, b: P3) -> bool {
-    if a[2].min(b[2]) >= t.max_height {
-        return true;
-    }
-    let g = |s: f64| {
-        let q = crate::geom::lerp(a, b, s);
-        q[2] - t.height(q[0], q[1])
-    };
-    if g(0.0) < 0.0 || g(1.0) < 0.0 {
-        return false;
-    }
-    // Per axis: the grid coordinates of the ends, the next grid line crossed (an index
-    // inside the grid: the height is clamped outside it, so no kink there) and the step.
-    let axis = |k: usize, n: usize| -> (f64, f64, f64, f64) {
+/// Calls `piece(t0, t1)` for the pieces of `[t_start, t_end]` of the segment `a`-`b`
+/// between its crossings of the terrain's grid lines `x, y = origin + k * spacing *
+/// resolution` (`k` whole, the lines within the grid), in order, until one returns
+/// false (then false). Each crossing's parameter is computed from its line's index, so
+/// no rounding accumulates along the walk.
+fn walk(
+    t: &Terrain,
+    a: P3,
+    b: P3,
+    (t_start, t_end): (f64, f64),
+    spacing: f64,
+    mut piece: impl FnMut(f64, f64) -> bool,
+) -> bool {
+    // Per axis: the ends' grid coordinates, the next line's index and its direction.
+    let axis = |k: usize, n: usize| -> (f64, f64, f64, f64, f64) {
         let fa = (a[k] - t.origin[k]) / t.resolution;
         let fb = (b[k] - t.origin[k]) / t.resolution;
         let hi = (n - 1) as f64;
+        let f0 = fa + t_start * (fb - fa);
         if fb > fa {
-            (fa, fb, (fa.floor() + 1.0).max(0.0), 1.0)
+            (fa, fb, ((f0 / spacing).floor() + 1.0).max(0.0), 1.0, hi)
         } else if fb < fa {
-            (fa, fb, (fa.ceil() - 1.0).min(hi), -1.0)
+            (fa, fb, ((f0 / spacing).ceil() - 1.0).min((hi / spacing).floor()), -1.0, hi)
         } else {
-            (fa, fb, f64::NAN, 0.0)
+            (fa, fb, 0.0, 0.0, hi)
         }
     };
-    let crossing = |(fa, fb, i, d): (f64, f64, f64, f64), n: usize| -> f64 {
-        let inside = if d > 0.0 { i <= (n - 1) as f64 && i < fb } else { d < 0.0 && i >= 0.0 && i > fb };
+    let next = |(fa, fb, j, d, hi): (f64, f64, f64, f64, f64)| -> f64 {
+        let line = j * spacing;
+        let inside = (d > 0.0 && line <= hi) || (d < 0.0 && line >= 0.0);
         if inside {
-            (i - fa) / (fb - fa)
+            (line - fa) / (fb - fa)
         } else {
             f64::INFINITY
         }
     };
     let (mut ax, mut ay) = (axis(0, t.nx), axis(1, t.ny));
-    let mut t0 = 0.0f64;
-    let mut g0 = g(0.0);
+    let mut t0 = t_start;
     loop {
-        let next_x = crossing(ax, t.nx);
-        let next_y = crossing(ay, t.ny);
-        let t1 = next_x.min(next_y).min(1.0);
+        let (nx, ny) = (next(ax), next(ay));
+        let t1 = nx.min(ny).min(t_end);
         if t1 > t0 {
-            let tm = 0.5 * (t0 + t1);
-            let (gm, g1) = (g(tm), g(t1));
-            if gm < 0.0 || g1 < 0.0 {
+            if !piece(t0, t1) {
                 return false;
             }
-            // The parabola through the three values: its vertex, if inside the piece.
-            let h = 0.5 * (t1 - t0);
-            let c2 = (g0 - 2.0 * gm + g1) / (2.0 * h * h);
-            if c2 > 0.0 {
-                let tv = tm - (g1 - g0) / (4.0 * h * c2);
-                if tv > t0 && tv < t1 && g(tv) < 0.0 {
-                    return false;
-                }
-            }
-            g0 = g1;
             t0 = t1;
         }
-        if t1 >= 1.0 {
+        if t1 >= t_end {
             return true;
         }
-        if next_x <= t1 {
+        if nx <= t1 {
             ax.2 += ax.3;
         }
-        if next_y <= t1 {
+        if ny <= t1 {
             ay.2 += ay.3;
         }
     }
+}
+
+/// True when no point of the segment `a`-`b` lies below the bilinear terrain
+/// (`z >= height(x, y)` all along), as `Terrain::segment_min_above(a, b) >= 0` but
+/// without allocating and stopping at the first piece that dips below. The segment is
+/// walked through the terrain's blocks ([`Terrain::block_max`]): a piece above its
+/// block's highest node (a linear `z` is lowest at an end) is clear; in the others it is
+/// walked through the grid lines it crosses, and on each piece between crossings the
+/// height above the ground is a quadratic whose minimum is found in closed form. A
+/// segment wholly above the highest terrain point is clear at once.
+pub fn above_terrain(t: &Terrain, a: P3, b: P3) -> bool {
+    if a[2].min(b[2]) >= t.max_height {
+        return true;
+    }
+    let at = |s: f64| crate::geom::lerp(a, b, s);
+    let g = |s: f64| {
+        let q = at(s);
+        q[2] - t.height(q[0], q[1])
+    };
+    if g(0.0) < 0.0 || g(1.0) < 0.0 {
+        return false;
+    }
+    let block = BLOCK as f64;
+    let nbx = (t.nx - 2) / BLOCK + 1;
+    let nby = (t.ny - 2) / BLOCK + 1;
+    let cell_piece = |t0: f64, t1: f64| -> bool {
+        let tm = 0.5 * (t0 + t1);
+        let (g0, gm, g1) = (g(t0), g(tm), g(t1));
+        if gm < 0.0 || g1 < 0.0 {
+            return false;
+        }
+        // The parabola through the three values: its vertex, if inside the piece.
+        let h = 0.5 * (t1 - t0);
+        let c2 = (g0 - 2.0 * gm + g1) / (2.0 * h * h);
+        if c2 > 0.0 {
+            let tv = tm - (g1 - g0) / (4.0 * h * c2);
+            if tv > t0 && tv < t1 && g(tv) < 0.0 {
+                return false;
+            }
+        }
+        true
+    };
+    walk(t, a, b, (0.0, 1.0), block, |t0, t1| {
+        // The piece's block: that of its (clamped) middle; outside the grid the height is
+        // that of its edge, in the same block.
+        let m = at(0.5 * (t0 + t1));
+        let fx = ((m[0] - t.origin[0]) / t.resolution).clamp(0.0, (t.nx - 1) as f64);
+        let fy = ((m[1] - t.origin[1]) / t.resolution).clamp(0.0, (t.ny - 1) as f64);
+        let bx = ((fx / block).floor() as usize).min(nbx - 1);
+        let by = ((fy / block).floor() as usize).min(nby - 1);
+        if at(t0)[2].min(at(t1)[2]) >= t.block_max[bx + nbx * by] {
+            return true;
+        }
+        walk(t, a, b, (t0, t1), 1.0, cell_piece)
+    })
 }
 
 /// A brute-force sight line, for tests: `n + 1` evenly spaced samples of the segment,
@@ -139,20 +176,29 @@ mod tests {
 
     #[test]
     fn the_walk_agrees_with_the_terrain_minimum() {
-        let (nx, ny) = (9, 7);
-        let h: Vec<f64> = (0..nx * ny).map(|i| ((i * 37 % 11) as f64) * 3.0).collect();
-        let t = Terrain::new([-5.0, 3.0], 4.0, nx, ny, h).unwrap();
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
-        let mut differ = 0;
-        for _ in 0..20_000 {
-            let mut r = || [rng.random_range(-15.0..45.0), rng.random_range(-5.0..40.0), rng.random_range(0.0..35.0)];
-            let (a, b) = (r(), r());
-            let m = t.segment_min_above(a, b);
-            if m.abs() > 1e-9 && (m >= 0.0) != above_terrain(&t, a, b) {
-                differ += 1;
+        // A small grid (one block) and a larger one (blocks skipped), with segments that
+        // leave the grid (clamped heights) and segments above and below the terrain.
+        for (nx, ny, res) in [(9usize, 7usize, 4.0), (43, 31, 2.5)] {
+            let h: Vec<f64> = (0..nx * ny).map(|i| ((i * 37 % 11) as f64) * 3.0 * ((i % 5) as f64 / 4.0)).collect();
+            let t = Terrain::new([-5.0, 3.0], res, nx, ny, h).unwrap();
+            let (w, d) = (nx as f64 * res, ny as f64 * res);
+            let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+            let (mut differ, mut clear) = (0, 0);
+            for _ in 0..20_000 {
+                let mut r = || {
+                    [rng.random_range(-15.0..w + 5.0), rng.random_range(-5.0..d + 10.0), rng.random_range(0.0..35.0)]
+                };
+                let (a, b) = (r(), r());
+                let m = t.segment_min_above(a, b);
+                let got = above_terrain(&t, a, b);
+                if m.abs() > 1e-9 && (m >= 0.0) != got {
+                    differ += 1;
+                }
+                clear += usize::from(got);
             }
+            assert_eq!(differ, 0, "{nx} x {ny}");
+            assert!(clear > 2000 && clear < 18_000, "{clear}");
         }
-        assert_eq!(differ, 0);
     }
 
     #[test]

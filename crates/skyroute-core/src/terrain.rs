@@ -25,7 +25,15 @@ pub struct Terrain {
     pub heights: Vec<f64>,
     /// Highest terrain point.
     pub max_height: f64,
+    /// The highest node of each block of `BLOCK x BLOCK` cells (its `BLOCK + 1` nodes a
+    /// side), `bx + nbx * by`: the bilinear ground over the block is never above it
+    /// ([`crate::line_of_sight`] skips the blocks a sight line passes above).
+    #[serde(skip)]
+    pub block_max: Vec<f64>,
 }
+
+/// The cells a side of a [`Terrain::block_max`] block.
+pub const BLOCK: usize = 8;
 
 impl Terrain {
     /// A terrain from heights in `ix + nx * iy` order.
@@ -41,7 +49,21 @@ impl Terrain {
             return Err(Error::invalid(format!("world.terrain.heights[{}][{}]", i % nx, i / nx), h, "must be finite"));
         }
         let max_height = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        Ok(Terrain { origin, resolution, nx, ny, heights, max_height })
+        let (nbx, nby) = ((nx - 2) / BLOCK + 1, (ny - 2) / BLOCK + 1);
+        let mut block_max = vec![f64::NEG_INFINITY; nbx * nby];
+        for iy in 0..ny {
+            for ix in 0..nx {
+                let h = heights[ix + nx * iy];
+                // A node on a block line belongs to the blocks on both sides.
+                for by in (iy.saturating_sub(1) / BLOCK)..=((iy / BLOCK).min(nby - 1)) {
+                    for bx in (ix.saturating_sub(1) / BLOCK)..=((ix / BLOCK).min(nbx - 1)) {
+                        let m = &mut block_max[bx + nbx * by];
+                        *m = m.max(h);
+                    }
+                }
+            }
+        }
+        Ok(Terrain { origin, resolution, nx, ny, heights, max_height, block_max })
     }
 
     /// Heights from rows `rows[ix][iy]`.
