@@ -26,7 +26,8 @@ ArduPilot's mission rules):
 - the acceptance radius (``NAV_WAYPOINT`` param 2) from the plan's clearance: a vehicle
   that turns within ``R`` of a corner stays within ``R`` of the planned legs, so ``R`` is
   half the clearance the plan keeps beyond the UAV's body radius
-  (``stats.min_clearance_m - uav.radius``), between 0.1 m and ``acceptance_max_m``
+  (``stats.min_clearance_m``, which is beyond the inflation, plus ``uav.margin``), between
+  0.1 m and ``acceptance_max_m``
   (default 2 m); 0 would mean "the autopilot's default" to PX4;
 - a plan that did not reach its goal (status other than ``exact``) is refused
   (:class:`IncompletePlanError`) unless ``allow_incomplete=True``; then the mission ends
@@ -136,20 +137,20 @@ def check_complete(plan: dict[str, Any], allow_incomplete: bool) -> bool:
 
 def acceptance_radius(plan: dict[str, Any], max_m: float = 2.0) -> float:
     """The waypoint acceptance radius (module doc): half the clearance beyond the UAV's
-    body radius, within ``[0.1, max_m]``; ``max_m`` when the plan has no clearance
-    (an empty world).
+    body radius (``stats.min_clearance_m`` is beyond its inflation, radius + margin),
+    within ``[0.1, max_m]``; ``max_m`` when the plan has no clearance (an empty world).
 
-    >>> uav = {"uav": {"radius": 1.0}}
-    >>> acceptance_radius({"stats": {"min_clearance_m": 3.0}, "scenario": uav})
+    >>> uav = {"uav": {"radius": 1.0, "margin": 1.0}}
+    >>> acceptance_radius({"stats": {"min_clearance_m": 1.0}, "scenario": uav})
     1.0
-    >>> acceptance_radius({"stats": {"min_clearance_m": 1.05}, "scenario": uav})
+    >>> acceptance_radius({"stats": {"min_clearance_m": -0.95}, "scenario": uav})
     0.1
     """
     c = (plan.get("stats") or {}).get("min_clearance_m")
     if c is None or not math.isfinite(float(c)):
         return float(max_m)
-    body = float((scenario_of(plan).get("uav") or {}).get("radius") or 0.0)
-    return float(min(max(0.5 * (float(c) - body), 0.1), max_m))
+    margin = float((scenario_of(plan).get("uav") or {}).get("margin") or 0.0)
+    return float(min(max(0.5 * (float(c) + margin), 0.1), max_m))
 
 
 def terrain_of_scenario(path: str) -> Callable[[Any], Any]:
