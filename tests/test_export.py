@@ -320,3 +320,201 @@ def test_wpl_reads_altitude_by_frame():
     row[2] = "1"  # a local frame
     with pytest.raises(ExportError, match="not a global frame"):
         read_wpl("\n".join(lines[:3] + ["\t".join(row)] + lines[4:]) + "\n")
+
+
+# ---------------------------------------------------------------------------------------
+# What a flight controller accepts (issue #10, section 4)
+
+shapely = pytest.importorskip("shapely")
+
+
+def px4_feasibility(doc: dict) -> list[str]:
+    """The problems PX4's mission feasibility checks (and ArduPilot's mission rules)
+    would report for a QGC ``.plan``: a NAV item inside an exclusion fence or outside an
+    inclusion fence, the takeoff not first, a takeoff or waypoint at or below home in the
+    relative frame, a speed change to a speed <= 0, a waypoint acceptance radius <= 0
+    (the default radius, not the planned one), a landing not last."""
+    home = doc["mission"]["plannedHomePosition"]
+    back = read_qgc(json.dumps(doc))
+    items = doc["mission"]["items"]
+    out = []
+    nav = [it for it in items if it["command"] in (16, 21, 22)]
+    pts = [np.array(p[:2]) for p in back["path"]]
+    if back["takeoff"] is not None:
+        pts.append(np.array(back["takeoff"]))
+    pts.append(np.zeros(2))  # home
+    for inc, ring in back["fence_polygons"]:
+        poly = shapely.Polygon(ring)
+        for p in pts:
+            inside = poly.contains(shapely.Point(p))
+            if not inc and inside:
+                out.append(f"item at {p} inside an exclusion polygon")
+            if inc and not poly.buffer(-1.0).contains(shapely.Point(p)):
+                out.append(f"item at {p} not 1 m inside the inclusion fence")
+    for inc, c, r in back["fence_circles"]:
+        for p in pts:
+            if not inc and math.dist(p, c) < r:
+                out.append(f"item at {p} inside an exclusion circle")
+    if items[0]["command"] != 22:
+        out.append("the first item is not a takeoff")
+    for it in items:
+        if it["command"] == 178 and not it["params"][1] > 0:
+            out.append(f"DO_CHANGE_SPEED to {it['params'][1]}")
+        if it["command"] == 16 and not it["params"][1] > 0:
+            out.append("a waypoint without an acceptance radius")
+        if it["command"] in (16, 22) and it["frame"] == 3 and not it["params"][6] > 0:
+            out.append(f"item {it['doJumpId']} at or below home")
+    if any(it["command"] == 21 for it in nav[:-1]):
+        out.append("a landing before the end")
+    assert home
+    return out
+
+
+def mission_3d_plan() -> dict:
+    scn = skyroute.load_scenario(skyroute.scenario_path("mission-3d"))
+    plan = skyroute.plan(scn).to_dict()
+    assert plan["status"] == "exact"
+    return plan
+
+
+def test_fences_leave_out_what_the_plan_flies_over() -> None:
+    # mission-3d flies over hemispheres: as exclusion circles they would hold waypoints
+    # and PX4 would reject the mission. Only the polygon (60 m = h_max) is a fence.
+    from skyroute.export.fences import fence_selection
+
+    plan = mission_3d_plan()
+    sel = fence_selection(plan)
+    obs = plan["scenario"]["obstacles"]
+    assert [obs[i]["kind"] for i in sel.fenced] == ["polygon"]
+    assert len(sel.left_out) == len(obs) - 1
+    assert all("below h_max = 60" in why for _, why in sel.left_out)
+    doc = json.loads(export_plan(plan, "qgc", origin=ORIGIN, bounds_fence=True))
+    assert px4_feasibility(doc) == []
+    # The old rule (every obstacle a fence) puts waypoints inside exclusion circles.
+    hemis = [o for o in obs if o["kind"] == "hemisphere"]
+    wps = np.asarray(mission_waypoints(plan, origin=ORIGIN))
+    assert any(math.dist(w[:2], o["center"][:2]) < o["radius"] for w in wps for o in hemis), (
+        "the scenario no longer flies over a hemisphere: pick another"
+    )
+
+
+def test_slabs_are_fences_only_when_they_cover_the_band() -> None:
+    from skyroute.export.fences import fence_selection
+
+    sc = {
+        "dim": 3,
+        "bounds": [[0, 100], [0, 100], [0, 50]],
+        "constraints": {"h_max": 40.0},
+        "obstacles": [
+            {"kind": "slab", "vertices": [[0, 0], [9, 0], [9, 9]], "floor": 0, "ceiling": 45},
+            {"kind": "slab", "vertices": [[0, 0], [9, 0], [9, 9]], "floor": 12, "ceiling": 90},
+            {"kind": "circle", "center": [50, 50], "radius": 3},
+        ],
+    }
+    sel = fence_selection({"scenario": sc})
+    assert sel.fenced == [0, 2] and sel.left_out[0][0] == 1 and "flown under" in sel.left_out[0][1]
+    assert sel.lines() == [f"not a geofence: obstacles[1]: {sel.left_out[0][1]}"]
+
+
+def test_bounds_fence_holds_home_takeoff_and_landing_with_a_margin() -> None:
+    plan = plan_3d()  # starts at (0, 0): home and takeoff on the bounds' corner region
+    plan["scenario"]["bounds"] = [[0, 2100], [0, 1000], [0, 100]]
+    doc = json.loads(export_plan(plan, "qgc", bounds_fence=True, fence_margin_m=5.0))
+    [(inc, ring)] = [f for f in read_qgc(json.dumps(doc))["fence_polygons"] if f[0]]
+    fence = shapely.Polygon(ring)
+    for p in ([0, 0], [2010, 910]):
+        assert fence.buffer(-4.99).contains(shapely.Point(p))
+    # Never inset: the world's bounds stay inside the fence.
+    assert fence.buffer(0.01).contains(shapely.box(0, 0, 2100, 1000))
+
+
+def test_speed_items_and_acceptance_radius() -> None:
+    plan = mission_3d_plan()
+    doc = json.loads(export_plan(plan, "qgc", origin=ORIGIN))
+    items = doc["mission"]["items"]
+    speeds = [it["params"][1] for it in items if it["command"] == 178]
+    v_max = plan["scenario"]["uav"]["v_max"]
+    assert speeds and all(0 < v <= v_max + 1e-9 for v in speeds)
+    # A speed change stands before a waypoint, and only when the speed changes.
+    for a, b in zip(items, items[1:], strict=False):
+        if a["command"] == 178:
+            assert b["command"] == 16
+    assert all(abs(a - b) > 0.05 for a, b in zip(speeds, speeds[1:], strict=False))
+    # The acceptance radius: half the clearance beyond the body, positive.
+    from skyroute.export.mission import acceptance_radius
+
+    r = acceptance_radius(plan)
+    clear = plan["stats"]["min_clearance_m"] + plan["scenario"]["uav"]["margin"]
+    assert r == pytest.approx(min(max(0.5 * clear, 0.1), 2.0))
+    assert {it["params"][1] for it in items if it["command"] == 16} == {r}
+    # DO items carry no position: MAV_FRAME_MISSION, as QGroundControl writes them.
+    assert {it["frame"] for it in items if it["command"] == 178} == {2}
+
+
+def test_wpl_loads_in_pymavlink_with_valid_commands_and_frames(tmp_path) -> None:
+    mavwp = pytest.importorskip("pymavlink.mavwp")
+    from pymavlink.dialects.v20 import common as mavlink
+
+    plan = mission_3d_plan()
+    for frame, want in (("relative", 3), ("amsl", 0)):
+        path = tmp_path / f"m-{frame}.waypoints"
+        path.write_text(export_plan(plan, "wpl", origin=ORIGIN, altitude_frame=frame))
+        loader = mavwp.MAVWPLoader()
+        n = loader.load(str(path))
+        wps = [loader.wp(i) for i in range(n)]
+        assert n == len(path.read_text().splitlines()) - 1
+        for w in wps:
+            assert w.command in mavlink.enums["MAV_CMD"] and w.frame in mavlink.enums["MAV_FRAME"]
+        assert {w.frame for w in wps[1:] if w.command == 16} == {want}
+        cmds = [w.command for w in wps]
+        assert mavlink.MAV_CMD_DO_CHANGE_SPEED in cmds and cmds[1] == mavlink.MAV_CMD_NAV_TAKEOFF
+        assert cmds[-1] == mavlink.MAV_CMD_NAV_LAND
+    # Both frames put the waypoints at the same place.
+    rel = read_wpl(export_plan(plan, "wpl", origin=ORIGIN))["path"]
+    amsl = read_wpl(export_plan(plan, "wpl", origin=ORIGIN, altitude_frame="amsl"))["path"]
+    assert max_err(rel, amsl) < 1e-3
+
+
+def test_terrain_frame_gives_heights_above_the_dem() -> None:
+    pytest.importorskip("rasterio")
+    scn = skyroute.load_scenario(skyroute.scenario_path("sf-terrain"))
+    plan = skyroute.plan(scn).to_dict()
+    from skyroute.export.mission import terrain_of_scenario
+
+    ground = terrain_of_scenario(str(skyroute.scenario_path("sf-terrain")))
+    doc = json.loads(export_plan(plan, "qgc", altitude_frame="terrain", terrain=ground))
+    wps = [it for it in doc["mission"]["items"] if it["command"] == 16]
+    assert {it["frame"] for it in wps} == {10} and {it["AltitudeMode"] for it in wps} == {4}
+    assert doc["mission"]["globalPlanAltitudeMode"] == 4
+    local = mission_waypoints(plan)
+    agl = [w[2] - float(ground([w[:2]])[0]) for w in local]
+    assert [it["params"][6] for it in wps] == pytest.approx(agl, abs=1e-6)
+    assert min(agl) >= 10.0 - 1e-6 and max(agl) <= 120.0 + 1e-6  # the scenario's AGL band
+    with pytest.raises(ExportError, match="terrain"):
+        export_plan(plan, "qgc", altitude_frame="terrain")
+
+
+def test_incomplete_plans_are_refused_unless_allowed(tmp_path, capsys) -> None:
+    from skyroute.cli import main
+    from skyroute.export.mission import IncompletePlanError
+
+    plan = plan_3d()
+    plan["status"] = "local_minimum"
+    with pytest.raises(IncompletePlanError, match="local_minimum") as e:
+        export_plan(plan, "qgc")
+    assert e.value.status == "local_minimum"
+    # Allowed: the mission ends with a return to launch (or a hold), never a landing.
+    for end, last in (("land", 20), ("rtl", 20), ("hold", 17)):
+        for fmt in ("qgc", "wpl"):
+            text = export_plan(plan, fmt, allow_incomplete=True, end=end)
+            cmds = parse_export(text, fmt)["items"]
+            assert cmds[-1] == last and 21 not in cmds
+    src = tmp_path / "p.json"
+    src.write_text(json.dumps(plan))
+    assert main(["export", str(src), "-f", "qgc", "-o", str(tmp_path / "a.plan")]) == 2
+    assert "local_minimum" in capsys.readouterr().err and not (tmp_path / "a.plan").exists()
+    rc = main(
+        ["export", str(src), "-f", "qgc", "--allow-incomplete", "-o", str(tmp_path / "b.plan")]
+    )
+    assert rc == 0 and "warning" in capsys.readouterr().err
+    assert json.loads((tmp_path / "b.plan").read_text())["mission"]["items"][-1]["command"] == 20
