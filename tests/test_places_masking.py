@@ -158,3 +158,22 @@ def test_masking_round_trips_and_is_checked() -> None:
             goal = [9, 9, 1]
             """
         )
+
+
+def test_viewshed_plot_shades_what_the_radar_cannot_see(plans: dict[bool, skyroute.Plan]) -> None:
+    pytest.importorskip("matplotlib")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from skyroute.places.report import TerrainReport
+    from skyroute.places.viewshed import plot_viewshed, viewshed
+
+    h = ridge()
+    t = TerrainReport(["ridge"], RES, h.shape, 0, float(h.min()), float(h.max()), h, (0.0, 0.0))
+    eye = [RADAR[0], RADAR[1], MAST]
+    xs, ys, seen = viewshed(t, eye, 10.0)
+    # Behind the ridge (west of its crest, along its length) hidden; east of it seen.
+    assert not seen[(xs < 100)[:, None] & ((ys > 120) & (ys < 280))[None, :]].any()
+    assert seen[(xs > 150)[:, None] & np.ones_like(ys, dtype=bool)[None, :]].all()
+    fig = plot_viewshed(scenario(True), plans[True], terrain=t)
+    assert fig.axes and len(fig.axes[0].collections) >= 3

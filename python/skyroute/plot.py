@@ -235,6 +235,12 @@ def _three_d(ax: Any, plan: Plan) -> None:
             ax.add_collection3d(
                 Poly3DCollection(faces, facecolor="0.6", alpha=0.3, edgecolor="0.3")
             )
+        elif kind == "slab":  # an airspace between its floor and its ceiling
+            lo, hi = max(float(o["floor"]), zlo), min(float(o["ceiling"]), zhi)
+            faces = _prism_faces(np.asarray(footprint(o)[1]), lo, hi)
+            ax.add_collection3d(
+                Poly3DCollection(faces, facecolor="tab:purple", alpha=0.15, edgecolor="indigo")
+            )
     for t in scn.get("threats", []):
         c = list(t["center"]) + [zlo] * (3 - len(t["center"]))
         x, y, z = _sphere_surface(c, float(t["radius"]), True)

@@ -49,7 +49,7 @@ export function footprint(o: Obstacle): [number, number][] | null {
   if (o.kind === "box" && o.min && o.max) {
     return [[o.min[0], o.min[1]], [o.max[0], o.min[1]], [o.max[0], o.max[1]], [o.min[0], o.max[1]]];
   }
-  if (o.kind === "polygon" && o.vertices) return o.vertices.map((v) => [v[0], v[1]]);
+  if ((o.kind === "polygon" || o.kind === "slab") && o.vertices) return o.vertices.map((v) => [v[0], v[1]]);
   return null;
 }
 
@@ -176,15 +176,20 @@ export class Map2D {
     scene.obstacles.forEach((o, i) => {
       const ring = footprint(o);
       if (!ring) return;
-      const layer = L.polygon(ring.map(([x, y]) => this.ll(x, y)), {
-        color: o.kind === "polygon" ? "#7b241c" : "#34495e",
+      // A slab (an airspace) is drawn with its holes, dashed: it has a floor and a ceiling.
+      const slab = o.kind === "slab";
+      const rings = [ring, ...(slab ? (o.holes ?? []).map((h) => h.map((v) => [v[0], v[1]] as [number, number])) : [])];
+      const layer = L.polygon(rings.map((r) => r.map(([x, y]) => this.ll(x, y))), {
+        color: slab ? "#6c3483" : o.kind === "polygon" ? "#7b241c" : "#34495e",
         weight: 1.5,
-        fillColor: o.kind === "polygon" ? "#c0392b" : "#5d6d7e",
-        fillOpacity: o.kind === "polygon" ? 0.3 : 0.45,
+        dashArray: slab ? "8 4" : undefined,
+        fillColor: slab ? "#a569bd" : o.kind === "polygon" ? "#c0392b" : "#5d6d7e",
+        fillOpacity: slab ? 0.2 : o.kind === "polygon" ? 0.3 : 0.45,
         bubblingMouseEvents: false,
       });
       layer.on("click", () => this.handlers.onObstacleClick?.(i));
-      layer.bindTooltip(`${o.kind} #${i}`, { sticky: true });
+      const what = slab ? `airspace #${i}: ${o.floor?.toFixed(0)} .. ${o.ceiling?.toFixed(0)} m` : `${o.kind} #${i}`;
+      layer.bindTooltip(what, { sticky: true });
       layer.addTo(this.worldLayer);
     });
     if (scene.draft.length) {

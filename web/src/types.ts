@@ -4,13 +4,16 @@
 export type Vec = number[];
 
 export interface Obstacle {
-  kind: string; // circle | sphere | hemisphere | cylinder | box | polygon
+  kind: string; // circle | sphere | hemisphere | cylinder | box | polygon | slab
   center?: Vec;
   radius?: number;
   height?: number;
   min?: Vec;
   max?: Vec;
   vertices?: Vec[];
+  holes?: Vec[][]; // slab: rings cut out of its polygon
+  floor?: number; // slab: the airspace's floor and ceiling (local z)
+  ceiling?: number;
 }
 
 export interface Threat {
@@ -20,6 +23,8 @@ export interface Threat {
   intensity?: number;
   r50?: number | null;
   band?: number | null;
+  masking?: boolean; // masked by the terrain, its antenna mast_height above the ground
+  mast_height?: number;
 }
 
 export interface ResolvedScenario {

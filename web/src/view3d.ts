@@ -77,9 +77,10 @@ export class View3D {
 
     const solid = new THREE.MeshLambertMaterial({ color: 0x5d6d7e, transparent: true, opacity: 0.75 });
     const nofly = new THREE.MeshLambertMaterial({ color: 0xc0392b, transparent: true, opacity: 0.35, side: THREE.DoubleSide });
+    const airspace = new THREE.MeshLambertMaterial({ color: 0x8e44ad, transparent: true, opacity: 0.22, side: THREE.DoubleSide, depthWrite: false });
     const top = dim === 3 ? z1 : span / 20;
     for (const o of obstacles) {
-      const mesh = this.obstacleMesh(o, dim, top, o.kind === "polygon" ? nofly : solid);
+      const mesh = this.obstacleMesh(o, dim, top, o.kind === "slab" ? airspace : o.kind === "polygon" ? nofly : solid);
       if (mesh) this.world.add(mesh);
     }
     for (const t of threats) {
@@ -158,6 +159,19 @@ export class View3D {
         const h = o.height ?? top;
         const g = new THREE.ExtrudeGeometry(shape, { depth: h, bevelEnabled: false });
         g.rotateX(-Math.PI / 2); // shape plane (x, y) -> ground (x, -z); depth -> up
+        return new THREE.Mesh(g, mat);
+      }
+      case "slab": {
+        // An airspace: its polygon less its holes, from its floor to its ceiling (in a 2D
+        // world, its footprint to the view's top).
+        if (!o.vertices || o.vertices.length < 3) return null;
+        const shape = new THREE.Shape(o.vertices.map((v) => new THREE.Vector2(v[0], v[1])));
+        for (const h of o.holes ?? []) shape.holes.push(new THREE.Path(h.map((v) => new THREE.Vector2(v[0], v[1]))));
+        const floor = dim === 3 ? (o.floor ?? 0) : 0;
+        const ceiling = dim === 3 ? (o.ceiling ?? top) : top;
+        const g = new THREE.ExtrudeGeometry(shape, { depth: Math.max(ceiling - floor, 1e-3), bevelEnabled: false });
+        g.rotateX(-Math.PI / 2);
+        g.translate(0, floor, 0);
         return new THREE.Mesh(g, mat);
       }
       default:
