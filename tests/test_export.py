@@ -518,3 +518,19 @@ def test_incomplete_plans_are_refused_unless_allowed(tmp_path, capsys) -> None:
     )
     assert rc == 0 and "warning" in capsys.readouterr().err
     assert json.loads((tmp_path / "b.plan").read_text())["mission"]["items"][-1]["command"] == 20
+
+
+def test_kml_path_and_shapes_share_one_altitude_mode() -> None:
+    text = export_plan(plan_3d(), "kml")
+    root = ET.fromstring(text)
+    modes = {el.text for el in root.iter("{http://www.opengis.net/kml/2.2}altitudeMode")}
+    assert modes == {"absolute"}
+    # A shape at its top: the box's 25 m above the origin's 488 m (at its corner's
+    # distance from the origin, within the earth's curvature there: well under 1 cm).
+    box = next(
+        pm
+        for pm in root.iter("{http://www.opengis.net/kml/2.2}Placemark")
+        if "(box)" in (pm.findtext("{http://www.opengis.net/kml/2.2}name") or "")
+    )
+    coords = box.find(".//{http://www.opengis.net/kml/2.2}coordinates").text.split()
+    assert all(abs(float(c.split(",")[2]) - (488.0 + 25.0)) < 0.01 for c in coords)

@@ -233,3 +233,37 @@ name = "{planner}"
     # The slab round-trips through the resolved dict.
     assert skyroute.Scenario.from_dict(scn.to_dict()).obstacles == scn.obstacles
     assert math.isfinite(plan.length)
+
+
+def test_inline_slab_with_agl_and_amsl_references() -> None:
+    rasterio = pytest.importorskip("rasterio")
+    del rasterio
+    # Over an inline terrain rising from 0 to 40 m along x, an AGL floor stands on the
+    # lowest ground under the footprint and an AGL ceiling on the highest.
+    rows = [[4.0 * ix] * 11 for ix in range(11)]
+    text = f"""
+[geo]
+origin = [{ORIGIN[0]}, {ORIGIN[1]}, {ORIGIN[2]}]
+[world]
+bounds = [[0, 100], [0, 100], [0, 300]]
+resolution = 10.0
+[world.terrain]
+resolution = 10.0
+heights = {rows}
+[[world.obstacles]]
+kind = "slab"
+vertices = [[20, 20], [60, 20], [60, 60], [20, 60]]
+floor = 30
+floor_ref = "agl"
+ceiling = "1500ft AMSL"
+ceiling_ref = "amsl"
+[mission]
+start = [5, 5, 10]
+goal = [95, 95, 60]
+"""
+    scn = skyroute.loads_scenario(text)
+    [ob] = scn.obstacles
+    assert ob["floor"] == pytest.approx(8.0 + 30.0)  # ground 8..24 m under x = 20..60
+    assert ob["ceiling"] == pytest.approx(1500 * 0.3048 - ORIGIN[2])
+    with pytest.raises(skyroute.InvalidValueError, match=r"world\.obstacles\[0\]\.floor_ref"):
+        skyroute.loads_scenario(text.replace('floor_ref = "agl"', 'floor_ref = "qfe"'))

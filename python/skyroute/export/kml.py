@@ -1,7 +1,8 @@
-"""KML 2.2 (``lon,lat,alt`` tuples): the path and the start and goal in absolute
-altitude, obstacles and threats as extruded polygons of their footprints
-(:mod:`skyroute.footprint`) standing from the ground to their top, the origin and the
-metrics in ``ExtendedData``.
+"""KML 2.2 (``lon,lat,alt`` tuples): the path, the start and the goal, and the obstacles
+and threats as extruded polygons of their footprints (:mod:`skyroute.footprint`) at their
+top, extruded down to the ground, all in one altitude mode (``absolute``: the origin's
+altitude plus the local height, as the path's), the origin and the metrics in
+``ExtendedData``.
 
 >>> plan = {"status": "exact", "path": [[0, 0, 5], [10, 0, 5]], "scenario": {"dim": 3}}
 >>> text = write_kml(plan, (47.397742, 8.545594, 488.0))
@@ -12,11 +13,13 @@ metrics in ``ExtendedData``.
 from __future__ import annotations
 
 import json
+import math
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from typing import Any
 from xml.sax.saxutils import escape
 
+from skyroute.export.fences import vertical_extent
 from skyroute.export.geometry import (
     DEG,
     ExportError,
@@ -87,19 +90,29 @@ def write_kml(plan: dict[str, Any], origin: tuple[float, float, float], **opts: 
             r = ring(ob, o["segments"])
             if r is None:
                 continue
-            # Obstacles stand from the ground to their top (relative to ground), extruded.
-            h = ob.get("height")
-            if h is None and ob.get("kind") == "box":
-                h = ob["max"][2] if len(ob["max"]) > 2 else None
-            if h is None and ob.get("kind") in ("sphere", "hemisphere", "radar", "sam"):
-                h = ob.get("radius")
-            if h is None:
-                h = bounds[2][1] if bounds and len(bounds) > 2 else 0.0
-            pts = [[lon, lat, float(h)] for lat, lon, _ in geodetic(r + r[:1], origin)]
+            # One altitude mode for the path and the shapes: absolute. A shape is its
+            # footprint at its top (local z, as the path's altitudes are), extruded down to
+            # the ground; a slab's floor is not drawn (KML extrudes to the ground).
+            world_z = (
+                (float(bounds[2][0]), float(bounds[2][1]))
+                if bounds and len(bounds) > 2
+                else (0.0, 0.0)
+            )
+            if role == "threat":
+                c = ob.get("center") or [0.0, 0.0]
+                top = (float(c[2]) if len(c) > 2 else world_z[0]) + float(ob.get("radius", 0.0))
+            else:
+                top = vertical_extent(ob, world_z)[1]
+            if not math.isfinite(top):
+                top = world_z[1]
+            pts = [
+                [lon, lat, alt]
+                for lat, lon, alt in geodetic([[*v, top] for v in r + r[:1]], origin)
+            ]
             parts.append(
                 f"<Placemark><name>{role} {i} ({escape(str(ob.get('kind')))})</name>"
                 f"<styleUrl>#{role}</styleUrl><Polygon><extrude>1</extrude>"
-                "<altitudeMode>relativeToGround</altitudeMode><outerBoundaryIs><LinearRing>"
+                "<altitudeMode>absolute</altitudeMode><outerBoundaryIs><LinearRing>"
                 f"<coordinates>{_kml_coords(pts)}</coordinates>"
                 "</LinearRing></outerBoundaryIs></Polygon></Placemark>"
             )

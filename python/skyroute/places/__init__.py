@@ -50,6 +50,11 @@ def needs_places(raw: Any) -> bool:
         return True
     if not isinstance(world, dict):
         return False
+    obstacles = world.get("obstacles")
+    if isinstance(obstacles, list) and any(
+        isinstance(o, dict) and ({"floor_ref", "ceiling_ref"} & o.keys()) for o in obstacles
+    ):
+        return True
     return "import" in world or _is_raster_terrain(world.get("terrain"))
 
 
@@ -62,6 +67,7 @@ def resolve_places(
 
     Nothing is half-loaded: any problem raises before the copy is returned."""
     from skyroute.places.agl import resolve_agl
+    from skyroute.places.airspace import resolve_inline_slabs
     from skyroute.places.terrain import resolve_terrain
     from skyroute.places.vector import resolve_imports
 
@@ -74,6 +80,7 @@ def resolve_places(
     terrain = None
     if _is_raster_terrain(world.get("terrain")):
         terrain = resolve_terrain(out, base_dir, report)
+    resolve_inline_slabs(out, terrain)
     if "import" in world:
         resolve_imports(out, base_dir, report, terrain)
     return out, report

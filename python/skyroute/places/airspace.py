@@ -232,3 +232,98 @@ def slab_heights(
         return float(np.min(up))
 
     return round(z_of(floor, True), 4), round(z_of(ceiling, False), 4)
+
+
+def resolve_inline_slabs(raw: dict[str, Any], terrain: Any) -> int:
+    """Inline ``kind = "slab"`` obstacles whose ``floor_ref`` / ``ceiling_ref`` is
+    ``"agl"`` or ``"amsl"``: their ``floor`` / ``ceiling`` (metres, or ``"SFC"``,
+    ``"UNL"``, ...) become the local altitudes the core reads, as an import's are (module
+    doc); the reference keys are removed. Returns how many were resolved.
+
+    >>> raw = {"world": {"bounds": [[0, 10], [0, 10], [0, 200]], "obstacles": [
+    ...     {"kind": "slab", "vertices": [[0, 0], [5, 0], [5, 5]], "floor": 30,
+    ...      "floor_ref": "agl", "ceiling": "UNL"}]}}
+    >>> resolve_inline_slabs(raw, None), raw["world"]["obstacles"][0]
+    (1, {'kind': 'slab', 'vertices': [[0, 0], [5, 0], [5, 5]], 'floor': 30.0, 'ceiling': 200.0})
+    """
+    from skyroute.errors import InvalidValueError
+    from skyroute.places.common import lonlat_of_enu, origin_required
+    from skyroute.places.vector import _ground_range, _world_z
+
+    world = raw.get("world") or {}
+    obstacles = world.get("obstacles") or []
+    t = world.get("terrain")
+    if terrain is None and isinstance(t, dict) and isinstance(t.get("heights"), list):
+        # Inline heights (the core's own table): the same grid, for the ground under a slab.
+        from skyroute.places.report import TerrainReport
+
+        b = world.get("bounds") or [[0, 0], [0, 0]]
+        h = np.asarray(t["heights"], dtype=np.float64)
+        if h.ndim == 2 and min(h.shape) >= 2:
+            res = float(t.get("resolution", world.get("resolution", 1.0)))
+            terrain = TerrainReport(
+                ["inline"],
+                res,
+                h.shape,
+                0,
+                float(h.min()),
+                float(h.max()),
+                h,
+                (float(b[0][0]), float(b[1][0])),
+            )
+    n = 0
+    for i, ob in enumerate(obstacles):
+        if not isinstance(ob, dict) or not ({"floor_ref", "ceiling_ref"} & ob.keys()):
+            continue
+        f = f"world.obstacles[{i}]"
+        if ob.get("kind") != "slab":
+            raise InvalidValueError(
+                f"{f}.floor_ref: only a slab has a floor and a ceiling",
+                field=f"{f}.floor_ref",
+                value=repr(ob.get("kind")),
+            )
+        alts: list[Altitude] = []
+        for key, default in (("floor", "SFC"), ("ceiling", "UNL")):
+            ref = ob.pop(f"{key}_ref", "local")
+            if ref not in ("agl", "amsl", "local"):
+                raise InvalidValueError(
+                    f"{f}.{key}_ref = {ref!r}: must be agl or amsl",
+                    field=f"{f}.{key}_ref",
+                    value=repr(ref),
+                )
+            alt = parse_altitude(ob.get(key, default))
+            if alt is None:
+                raise InvalidValueError(
+                    f"{f}.{key} = {ob.get(key)!r}: not an altitude",
+                    field=f"{f}.{key}",
+                    value=repr(ob.get(key)),
+                )
+            if ref == "local" and alt[1] is None:
+                alt = (alt[0], "local")
+            alts.append((alt[0], alt[1] or ref))
+        verts = np.asarray(ob.get("vertices") or [[0.0, 0.0]], dtype=np.float64)
+        xs, ys = verts[:, 0], verts[:, 1]
+        bounds = (float(xs.min()), float(ys.min()), float(xs.max()), float(ys.max()))
+        ground = _ground_range(terrain, bounds)
+        world_z = _world_z(raw)
+        needs_origin = any(r == "amsl" for _, r in alts)
+        origin = origin_required(raw, f"{f}.floor_ref") if needs_origin else (0.0, 0.0, 0.0)
+        lon, lat = lonlat_of_enu(xs, ys, origin) if needs_origin else (xs, ys)
+        # A bare number without a reference stays a local altitude, as written.
+        stand_in: Altitude = (0.0, "agl")
+        z = list(
+            slab_heights(
+                stand_in if alts[0][1] == "local" else alts[0],
+                stand_in if alts[1][1] == "local" else alts[1],
+                np.column_stack([lon, lat]),
+                ground,
+                origin,
+                world_z,
+            )
+        )
+        for k, (v, r) in enumerate(alts):
+            if r == "local" and v is not None:
+                z[k] = float(v)
+        ob["floor"], ob["ceiling"] = float(z[0]), float(z[1])
+        n += 1
+    return n
