@@ -224,7 +224,7 @@ def test_bad_input_is_typed_and_named(tmp_path: Path) -> None:
         )
     with pytest.raises(skyroute.InvalidValueError, match="kind"):
         skyroute.loads_scenario(
-            local("", tmp_path, "odd.geojson", kind="airspace"), base_dir=tmp_path
+            local("", tmp_path, "odd.geojson", kind="heliport"), base_dir=tmp_path
         )
     with pytest.raises(skyroute.UnknownKeyError, match="heigth_key"):
         skyroute.loads_scenario(

@@ -117,7 +117,7 @@ def test_export_then_import_round_trip():
             "geo_origin": HOME,
             "bounds": [[-10, 110], [-10, 90], [0, 40]],
             "obstacles": [
-                {"kind": "cylinder", "center": [50, 60, 0], "radius": 6, "height": 30},
+                {"kind": "cylinder", "center": [50, 60, 0], "radius": 6, "height": 40},
                 {"kind": "polygon", "vertices": [[10, 40], [30, 40], [20, 55]]},
             ],
         },

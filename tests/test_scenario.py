@@ -71,6 +71,7 @@ def test_shipped_scenarios_are_the_repository_ones(scenarios_dir: Path) -> None:
         "mission-3d.toml",
         "paper-2d.toml",
         "paper-3d.toml",
+        "sf-combined.toml",
         "sf-terrain.toml",
         "west-oakland.toml",
     ]

@@ -138,7 +138,7 @@ def test_check_document_accepts_every_shipped_scenario(scenarios_dir):
         refs = file_references(tomllib.loads(p.read_text(encoding="utf-8")))
         # Only the scenarios over real places name files, and only their shipped data.
         assert all(v.startswith("data/") and (p.parent / v).is_file() for _, v in refs), p
-        if p.stem not in ("west-oakland", "sf-terrain"):
+        if p.stem not in ("west-oakland", "sf-terrain", "sf-combined"):
             assert refs == []
 
 

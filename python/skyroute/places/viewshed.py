@@ -52,11 +52,12 @@ def viewshed(
     """``(xs, ys, seen[ix, iy])``: which nodes of the height grid the antenna at ``eye``
     sees at ``agl_m`` above the ground."""
     nx, ny = terrain.heights.shape
-    xs = terrain.origin[0] + terrain.resolution * np.arange(nx)
-    ys = terrain.origin[1] + terrain.resolution * np.arange(ny)
+    xs = terrain.origin[0] + terrain.resolution * np.arange(nx, dtype=np.float64)
+    ys = terrain.origin[1] + terrain.resolution * np.arange(ny, dtype=np.float64)
     gx, gy = np.meshgrid(xs, ys, indexing="ij")
     pts = np.column_stack([gx.ravel(), gy.ravel(), terrain.heights.ravel() + agl_m])
-    return xs, ys, visible(terrain, eye, pts).reshape(nx, ny)
+    seen: npt.NDArray[np.bool_] = visible(terrain, eye, pts).reshape(nx, ny)
+    return np.asarray(xs, dtype=np.float64), np.asarray(ys, dtype=np.float64), seen
 
 
 def plot_viewshed(
