@@ -29,7 +29,8 @@ pub fn masks(shape: &Shape) -> bool {
 }
 
 /// True when the sight line from `eye` to `p` is clear of the terrain and of every
-/// solid obstacle (3D). Touching the ground or an obstacle's surface still sees.
+/// solid obstacle (3D). Touching the ground or an obstacle's surface still sees. An
+/// obstacle that holds the eye itself (the radar's own building or tower) does not mask.
 pub fn clear(terrain: Option<&Terrain>, obstacles: &[Shape], eye: P3, p: P3) -> bool {
     if let Some(t) = terrain {
         if !above_terrain(t, eye, p) {
@@ -41,7 +42,7 @@ pub fn clear(terrain: Option<&Terrain>, obstacles: &[Shape], eye: P3, p: P3) -> 
     obstacles.iter().filter(|s| masks(s)).all(|s| {
         let (a, b) = s.aabb();
         let apart = (0..3).any(|k| b[k] < lo[k] || a[k] > hi[k]);
-        apart || s.segment_clear(eye, p, 0.0, 3)
+        apart || s.segment_clear(eye, p, 0.0, 3) || s.signed_distance(eye, 3).0 < 0.0
     })
 }
 
@@ -173,6 +174,19 @@ pub fn clear_sampled(terrain: Option<&Terrain>, obstacles: &[Shape], eye: P3, p:
 mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn buildings_mask_but_not_the_radars_own() {
+        let wall = Shape::Box { min: [40.0, -50.0, 0.0], max: [45.0, 50.0, 30.0] };
+        let tower = Shape::Cylinder { center: [0.0, 0.0, 0.0], radius: 3.0, height: 20.0 };
+        let no_fly = Shape::Polygon { vertices: vec![[60.0, -9.0], [70.0, -9.0], [70.0, 9.0]], height: None };
+        let obstacles = [wall, tower, no_fly];
+        // The eye inside its tower; behind the wall: hidden.
+        let eye = [0.0, 0.0, 15.0];
+        assert!(!clear(None, &obstacles, eye, [100.0, 0.0, 10.0]));
+        // Above the wall, and through the full-height no-fly zone (not matter).
+        assert!(clear(None, &obstacles, eye, [100.0, 0.0, 60.0]));
+    }
 
     #[test]
     fn the_walk_agrees_with_the_terrain_minimum() {
