@@ -534,3 +534,58 @@ def test_kml_path_and_shapes_share_one_altitude_mode() -> None:
     )
     coords = box.find(".//{http://www.opengis.net/kml/2.2}coordinates").text.split()
     assert all(abs(float(c.split(",")[2]) - (488.0 + 25.0)) < 0.01 for c in coords)
+
+
+def test_each_format_writes_its_own_vertical_datum() -> None:
+    from skyroute.export.datum import to_datum
+
+    # The origin's altitude is ellipsoidal, the geoid 32 m below the ellipsoid: QGC, WPL
+    # and KML write AMSL (32 m higher), GeoJSON the ellipsoid heights as they are.
+    plan = plan_3d()
+    plan["scenario"].update(geo_datum="ellipsoid", geo_geoid_height_m=-32.0)
+    assert to_datum(plan, tuple(ORIGIN), "amsl") == (32.0, "[geo] geoid_height_m")
+    doc = json.loads(export_plan(plan, "qgc"))
+    assert doc["mission"]["plannedHomePosition"][2] == pytest.approx(ORIGIN[2] + 32.0)
+    wpl = export_plan(plan, "wpl")
+    assert float(wpl.splitlines()[1].split("\t")[10]) == pytest.approx(ORIGIN[2] + 32.0)
+    amsl = json.loads(export_plan(plan, "qgc", altitude_frame="amsl"))
+    wp = next(it for it in amsl["mission"]["items"] if it["command"] == 16)
+    rel = next(it for it in doc["mission"]["items"] if it["command"] == 16)
+    assert wp["params"][6] == pytest.approx(rel["params"][6] + ORIGIN[2] + 32.0, abs=1e-3)
+    kml = export_plan(plan, "kml")
+    gj = json.loads(export_plan(plan, "geojson"))
+    z0 = gj["features"][0]["geometry"]["coordinates"][0][2]
+    assert z0 == pytest.approx(ORIGIN[2], abs=1e-3)  # ellipsoidal, as given
+    assert f"{ORIGIN[2] + 32.0:.4f}" in kml  # the path's first vertex, AMSL
+    # Every format still reads back to the local plan. A mission file's reader puts its
+    # local frame at the AMSL home, 32 m above the ellipsoidal origin: a tangent plane 32 m
+    # higher scales distances by 32 / 6.4e6, 1 cm over the plan's 2 km leg.
+    for fmt in FORMATS:
+        text = export_plan(plan, fmt, simplify=False, skip_ground_start=False)
+        tol = 0.02 if fmt in ("qgc", "wpl") else TOL_M
+        assert max_err(parse_export(text, fmt)["path"], plan["path"]) < tol, fmt
+    # The default datum is AMSL: GeoJSON then adds N (here -32 m) to be ellipsoidal.
+    plan["scenario"]["geo_datum"] = None
+    gj = json.loads(export_plan(plan, "geojson"))
+    assert gj["features"][0]["geometry"]["coordinates"][0][2] == pytest.approx(ORIGIN[2] - 32.0)
+    assert gj["skyroute"]["geoid"] == "[geo] geoid_height_m"
+
+
+def test_geo_datum_is_read_checked_and_kept() -> None:
+    text = """
+[geo]
+origin = [37.8, -122.4, 10.0]
+datum = "ellipsoid"
+geoid_height_m = -32.2
+[world]
+bounds = [[0, 50], [0, 50], [0, 20]]
+[mission]
+start = [1, 1, 5]
+goal = [49, 49, 5]
+"""
+    scn = skyroute.loads_scenario(text)
+    d = scn.to_dict()
+    assert d["geo_datum"] == "ellipsoid" and d["geo_geoid_height_m"] == -32.2
+    assert skyroute.Scenario.from_dict(d).to_dict() == d
+    with pytest.raises(skyroute.InvalidValueError, match=r"geo\.datum"):
+        skyroute.loads_scenario(text.replace('"ellipsoid"', '"wgs72"'))

@@ -103,6 +103,9 @@ def file_dict(resolved: Mapping[str, Any]) -> dict[str, Any]:
     origin = resolved.get("geo_origin")
     if origin is not None:
         out["geo"] = {"origin": list(origin)}
+        for key, name in (("geo_datum", "datum"), ("geo_geoid_height_m", "geoid_height_m")):
+            if resolved.get(key) is not None:
+                out["geo"][name] = resolved[key]
     return out
 
 

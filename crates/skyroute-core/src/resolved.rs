@@ -69,7 +69,7 @@ pub fn planner_json(s: &Scenario) -> Value {
 pub fn scenario_json(s: &Scenario) -> Value {
     let d = s.world.dim;
     let point = |p: [f64; 3]| p[..d].to_vec();
-    json!({
+    let mut v = json!({
         "name": s.name,
         "dim": d,
         "bounds": s.world.bounds[..d].to_vec(),
@@ -85,5 +85,13 @@ pub fn scenario_json(s: &Scenario) -> Value {
         "constraints": non_null(serde_json::to_value(&s.constraints).unwrap_or(Value::Null)),
         "planner": planner_json(s),
         "random": s.random,
-    })
+    });
+    // Only when given, so that the JSON of a scenario without them stays as it was.
+    if let Some(d) = &s.geo_datum {
+        v["geo_datum"] = json!(d);
+    }
+    if let Some(n) = s.geo_geoid_height_m {
+        v["geo_geoid_height_m"] = json!(n);
+    }
+    v
 }

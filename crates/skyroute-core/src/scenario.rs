@@ -104,6 +104,8 @@ struct RawMap {
 #[serde(deny_unknown_fields)]
 struct RawGeo {
     origin: Vec<f64>,
+    datum: Option<String>,
+    geoid_height_m: Option<f64>,
 }
 
 /// The `[uav]` table; every key defaults to [`Uav::default`].
@@ -302,6 +304,12 @@ pub struct Scenario {
     pub planner: PlannerConfig,
     /// `[lat, lon, alt]` of the local origin.
     pub geo_origin: Option<[f64; 3]>,
+    /// What the origin's altitude means (`[geo] datum`): `"amsl"` (the default) or
+    /// `"ellipsoid"` (WGS 84); the exports convert to each format's own datum.
+    pub geo_datum: Option<String>,
+    /// `[geo] geoid_height_m`: the geoid's height above the ellipsoid near the origin
+    /// (ellipsoid height minus AMSL), the constant the exports use without a geoid model.
+    pub geo_geoid_height_m: Option<f64>,
     /// The generator, kept so studies can re-seed the same scenario.
     pub random: Option<RandomSpec>,
     /// How many obstacles are the file's own (the rest come from the generator).
@@ -556,9 +564,20 @@ impl Scenario {
         };
         planner.validate()?;
 
+        let (mut geo_datum, mut geo_geoid_height_m) = (None, None);
         let geo_origin = match raw.geo {
             None => None,
             Some(g) => {
+                if let Some(d) = &g.datum {
+                    if d != "amsl" && d != "ellipsoid" {
+                        return Err(Error::invalid("geo.datum", d, "must be \"amsl\" or \"ellipsoid\""));
+                    }
+                }
+                if let Some(n) = g.geoid_height_m {
+                    check_finite("geo.geoid_height_m", n)?;
+                }
+                geo_datum = g.datum.clone();
+                geo_geoid_height_m = g.geoid_height_m;
                 let o = vec_dim("geo.origin", &g.origin, 3)?;
                 if !(-90.0..=90.0).contains(&o[0]) {
                     return Err(Error::invalid("geo.origin[0]", o[0], "latitude must be in [-90, 90]"));
@@ -581,6 +600,8 @@ impl Scenario {
             constraints: raw.constraints,
             planner,
             geo_origin,
+            geo_datum,
+            geo_geoid_height_m,
             random: rw.random,
             fixed_obstacles,
         };

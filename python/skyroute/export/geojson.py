@@ -19,6 +19,7 @@ import json
 from collections.abc import Sequence
 from typing import Any
 
+from skyroute.export.datum import to_datum
 from skyroute.export.geometry import (
     ExportError,
     dim_of,
@@ -36,12 +37,12 @@ __all__ = ["read_geojson", "write_geojson"]
 
 
 def _lla(
-    points: Sequence[Sequence[float]], origin: Sequence[float], alt: bool = True
+    points: Sequence[Sequence[float]], origin: Sequence[float], alt: bool = True, off: float = 0.0
 ) -> list[list[float]]:
     out = []
     for lat, lon, a in geodetic(points, origin):
         out.append(
-            [round(lon, 10), round(lat, 10), round(a, 4)]
+            [round(lon, 10), round(lat, 10), round(a + off, 4)]
             if alt
             else [round(lon, 10), round(lat, 10)]
         )
@@ -54,6 +55,8 @@ def write_geojson(plan: dict[str, Any], origin: tuple[float, float, float], **op
     sc = scenario_of(plan)
     wps = waypoints(plan, simplify=o["simplify"], altitude_m=o["altitude_m"])
     start, goal = start_goal(plan, o["altitude_m"])
+    # RFC 7946 altitudes are ellipsoidal: the [geo] datum converted.
+    off, geoid = to_datum(plan, origin, "ellipsoid")
     feats: list[dict[str, Any]] = []
     props = {"role": "path", **metrics(plan), "vertices": len(wps)}
     if not o["simplify"] and "source" in plan:
@@ -61,7 +64,7 @@ def write_geojson(plan: dict[str, Any], origin: tuple[float, float, float], **op
     feats.append(
         {
             "type": "Feature",
-            "geometry": {"type": "LineString", "coordinates": _lla(wps, origin)},
+            "geometry": {"type": "LineString", "coordinates": _lla(wps, origin, off=off)},
             "properties": props,
         }
     )
@@ -69,7 +72,7 @@ def write_geojson(plan: dict[str, Any], origin: tuple[float, float, float], **op
         feats.append(
             {
                 "type": "Feature",
-                "geometry": {"type": "Point", "coordinates": _lla([p], origin)[0]},
+                "geometry": {"type": "Point", "coordinates": _lla([p], origin, off=off)[0]},
                 "properties": {"role": role},
             }
         )
@@ -91,7 +94,14 @@ def write_geojson(plan: dict[str, Any], origin: tuple[float, float, float], **op
         "type": "FeatureCollection",
         "name": sc.get("name", "skyroute plan"),
         # A foreign member (RFC 7946 section 6.1): what a reader needs to go back to local.
-        "skyroute": {"origin": list(origin), "dim": dim_of(plan)},
+        # altitude_offset_m: added to the origin datum's altitudes (the geoid's height N,
+        # from `geoid`), so that they are ellipsoidal as RFC 7946 says.
+        "skyroute": {
+            "origin": list(origin),
+            "dim": dim_of(plan),
+            "altitude_offset_m": off,
+            "geoid": geoid,
+        },
         "features": feats,
     }
     # One feature a line: compact, and still readable and diffable.
@@ -105,6 +115,7 @@ def read_geojson(text: str, origin: Sequence[float] | None = None) -> dict[str, 
     ``obstacles`` / ``threats`` (local rings without the closing vertex, with their
     properties), ``properties`` (the path feature's)."""
     doc = json.loads(text)
+    off = float((doc.get("skyroute") or {}).get("altitude_offset_m") or 0.0)
     if origin is None:
         origin = (doc.get("skyroute") or {}).get("origin")
     if origin is None:
@@ -112,7 +123,7 @@ def read_geojson(text: str, origin: Sequence[float] | None = None) -> dict[str, 
     o = parse_origin(list(origin), "origin")
 
     def local(coords: list[list[float]]) -> list[list[float]]:
-        pts = [[c[1], c[0], c[2]] if len(c) > 2 else [c[1], c[0]] for c in coords]
+        pts = [[c[1], c[0], c[2] - off] if len(c) > 2 else [c[1], c[0]] for c in coords]
         out = geodetic_to_enu(pts, o)
         return [list(p) if len(c) > 2 else [p[0], p[1]] for p, c in zip(out, coords, strict=True)]
 

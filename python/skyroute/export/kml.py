@@ -19,6 +19,7 @@ from collections.abc import Sequence
 from typing import Any
 from xml.sax.saxutils import escape
 
+from skyroute.export.datum import to_datum
 from skyroute.export.fences import vertical_extent
 from skyroute.export.geometry import (
     DEG,
@@ -52,8 +53,11 @@ def write_kml(plan: dict[str, Any], origin: tuple[float, float, float], **opts: 
     wps = waypoints(plan, simplify=o["simplify"], altitude_m=o["altitude_m"])
     start, goal = start_goal(plan, o["altitude_m"])
 
+    # KML's absolute altitudes are AMSL: the [geo] datum converted.
+    off, geoid = to_datum(plan, origin, "amsl")
+
     def lla(points: Sequence[Sequence[float]]) -> list[list[float]]:
-        return [[lon, lat, alt] for lat, lon, alt in geodetic(points, origin)]
+        return [[lon, lat, alt + off] for lat, lon, alt in geodetic(points, origin)]
 
     name = escape(str(sc.get("name", "skyroute plan")))
     m = metrics(plan)
@@ -73,6 +77,8 @@ def write_kml(plan: dict[str, Any], origin: tuple[float, float, float], **opts: 
         "<PolyStyle><color>4400a5ff</color></PolyStyle></Style>",
         "<ExtendedData>"
         f'<Data name="origin"><value>{",".join(repr(c) for c in origin)}</value></Data>'
+        f'<Data name="altitude_offset_m"><value>{off!r}</value></Data>'
+        f'<Data name="geoid"><value>{escape(geoid)}</value></Data>'
         f'<Data name="metrics"><value>{escape(json.dumps(m))}</value></Data>'
         "</ExtendedData>",
         f"<Placemark><name>path</name><description>{desc}</description><styleUrl>#path</styleUrl>"
@@ -125,11 +131,13 @@ def read_kml(text: str, origin: Sequence[float] | None = None) -> dict[str, Any]
     (local ``[[x, y], ...]`` rings without the closing vertex)."""
     root = ET.fromstring(text)
     ns = {"k": _KML_NS}
-    if origin is None:
-        for d in root.iter(f"{{{_KML_NS}}}Data"):
-            if d.get("name") == "origin":
-                v = d.find("k:value", ns)
-                origin = [float(c) for c in (v.text or "").split(",")] if v is not None else None
+    off = 0.0
+    for d in root.iter(f"{{{_KML_NS}}}Data"):
+        v = d.find("k:value", ns)
+        if d.get("name") == "origin" and origin is None:
+            origin = [float(c) for c in (v.text or "").split(",")] if v is not None else None
+        if d.get("name") == "altitude_offset_m" and v is not None and v.text:
+            off = float(v.text)
     if origin is None:
         raise ExportError("the KML has no origin data: pass origin=[lat, lon, alt]")
     o = parse_origin(list(origin), "origin")
@@ -147,11 +155,11 @@ def read_kml(text: str, origin: Sequence[float] | None = None) -> dict[str, Any]
         pg = pm.find("k:Polygon/k:outerBoundaryIs/k:LinearRing/k:coordinates", ns)
         if ls is not None:
             res["path"] = [
-                list(p) for p in geodetic_to_enu([[c[1], c[0], c[2]] for c in coords(ls)], o)
+                list(p) for p in geodetic_to_enu([[c[1], c[0], c[2] - off] for c in coords(ls)], o)
             ]
         elif pt is not None and name in ("start", "goal"):
             c = coords(pt)[0]
-            res[name] = list(geodetic_to_enu([[c[1], c[0], c[2]]], o)[0])
+            res[name] = list(geodetic_to_enu([[c[1], c[0], c[2] - off]], o)[0])
         elif pg is not None:
             ring_xy = [[x, y] for x, y, _ in geodetic_to_enu([[c[1], c[0]] for c in coords(pg)], o)]
             res["polygons"].append({"name": name, "ring": ring_xy[:-1]})

@@ -350,7 +350,10 @@ def mission_items(
         for p in waypoints(plan, simplify=opts["simplify"], altitude_m=opts["altitude_m"])
     ]
     if frame == MAV_FRAME_GLOBAL:
-        alts = [alt for _, _, alt in geo]
+        from skyroute.export.datum import to_datum
+
+        amsl = to_datum(plan, origin, "amsl")[0]  # [geo] datum -> AMSL
+        alts = [alt + amsl for _, _, alt in geo]
     elif frame == MAV_FRAME_GLOBAL_TERRAIN_ALT:
         terrain: Callable[[Any], Any] | None = opts.get("terrain")
         if terrain is None:
@@ -366,7 +369,7 @@ def mission_items(
     # The takeoff climbs above home; in the other frames its altitude is converted.
     lat0, lon0, _ = geo[0]
     if frame == MAV_FRAME_GLOBAL:
-        takeoff_alt = takeoff_alt_m + origin[2]
+        takeoff_alt = takeoff_alt_m + origin[2] + amsl
     elif frame == MAV_FRAME_GLOBAL_TERRAIN_ALT:
         takeoff_alt = takeoff_alt_m - (rel[0] - alts[0])
     else:

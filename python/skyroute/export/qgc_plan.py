@@ -32,6 +32,7 @@ import json
 import math
 from typing import Any
 
+from skyroute.export.datum import to_datum
 from skyroute.export.fences import bounds_fence_ring, fence_selection
 from skyroute.export.geometry import (
     ExportError,
@@ -132,7 +133,12 @@ def write_qgc(plan: dict[str, Any], origin: tuple[float, float, float], **opts: 
             ],
             "hoverSpeed": float(o.get("hover_speed", v)),
             "items": items,
-            "plannedHomePosition": [origin[0], origin[1], origin[2]],
+            # AMSL, as QGroundControl's home altitude is ([geo] datum converted).
+            "plannedHomePosition": [
+                origin[0],
+                origin[1],
+                origin[2] + to_datum(plan, origin, "amsl")[0],
+            ],
             "vehicleType": MAV_TYPE_QUADROTOR,
             "version": 2,
         },

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from skyroute.export.datum import to_datum
 from skyroute.export.geometry import DEG, ExportError, M, options
 from skyroute.export.mission import (
     MAV_CMD_NAV_TAKEOFF,
@@ -42,7 +43,14 @@ def write_wpl(plan: dict[str, Any], origin: tuple[float, float, float], **opts: 
 
     lines = [
         "QGC WPL 110",
-        row(0, 1, MAV_FRAME_GLOBAL, MAV_CMD_NAV_WAYPOINT, [0, 0, 0, 0, *origin]),
+        # Home in absolute altitude: AMSL ([geo] datum converted).
+        row(
+            0,
+            1,
+            MAV_FRAME_GLOBAL,
+            MAV_CMD_NAV_WAYPOINT,
+            [0, 0, 0, 0, origin[0], origin[1], origin[2] + to_datum(plan, origin, "amsl")[0]],
+        ),
     ]
     for k, it in enumerate(items, start=1):
         lines.append(row(k, 0, it["frame"], it["command"], it["params"]))
