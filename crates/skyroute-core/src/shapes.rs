@@ -54,10 +54,14 @@ pub enum Shape {
     /// its `holes`, between the altitudes `floor` and `ceiling` (local z, metres). In a 2D
     /// world, its footprint. Geometry in [`crate::slab`].
     Slab {
+        /// The outline, `[x, y]` metres, not closed by repeating its first vertex.
         vertices: Vec<[f64; 2]>,
+        /// Rings cut out of the outline (inside it, apart from each other).
         #[serde(skip_serializing_if = "Vec::is_empty")]
         holes: Vec<Vec<[f64; 2]>>,
+        /// The lowest altitude (local z) of the slab.
         floor: f64,
+        /// The highest altitude (local z) of the slab, above `floor`.
         ceiling: f64,
     },
 }
