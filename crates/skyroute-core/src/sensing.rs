@@ -48,6 +48,7 @@ impl KnownShapes {
         KnownShapes { known: vec![true; n], order: (0..n).collect(), index: None }
     }
 
+    /// True when obstacle `i` of the world has been sensed.
     #[inline]
     pub fn is_known(&self, i: usize) -> bool {
         self.known.get(i).copied().unwrap_or(false)
@@ -72,8 +73,11 @@ impl KnownShapes {
     pub fn sense_until(&mut self, world: &World, p: P3, range: f64, deadline: &Deadline) -> Result<Vec<usize>, Stop> {
         let dim = world.dim;
         let mut ticker = deadline.ticker(256);
-        let d: Vec<(usize, f64)> =
-            self.near(world, p, range).into_iter().map(|i| (i, world.obstacles[i].signed_distance(p, dim).0)).collect();
+        let d: Vec<(usize, f64)> = self
+            .near(world, p, range, deadline)?
+            .into_iter()
+            .map(|i| (i, world.obstacles[i].signed_distance(p, dim).0))
+            .collect();
         let mut new = Vec::new();
         for &(i, di) in &d {
             ticker.tick("sensing")?;
@@ -103,11 +107,11 @@ impl KnownShapes {
 
     /// The indices, ascending, of the world's shapes whose bounding box is within
     /// `reach` of `p` (the index is built on the first call, for this world).
-    fn near(&mut self, world: &World, p: P3, reach: f64) -> Vec<usize> {
+    fn near(&mut self, world: &World, p: P3, reach: f64, deadline: &Deadline) -> Result<Vec<usize>, Stop> {
         if self.index.as_ref().is_none_or(|x| x.len() != world.obstacles.len()) {
-            self.index = Some(ShapeIndex::new(&world.obstacles, world.dim));
+            self.index = Some(ShapeIndex::new_until(&world.obstacles, world.dim, deadline)?);
         }
-        self.index.as_ref().map(|x| x.near(p, reach)).unwrap_or_default()
+        Ok(self.index.as_ref().map(|x| x.near(p, reach)).unwrap_or_default())
     }
 }
 
@@ -126,7 +130,7 @@ impl KnownShapes {
     pub fn sense_move(&mut self, world: &World, p: P3, q: P3, range: f64, inflation: f64) -> Vec<usize> {
         let dim = world.dim;
         let mut first: Option<(f64, usize)> = None;
-        for i in self.near(world, p, range) {
+        for i in self.near(world, p, range, &Deadline::never()).unwrap_or_default() {
             let s = &world.obstacles[i];
             if s.signed_distance(p, dim).0 > range || s.segment_clear(p, q, inflation, dim) {
                 continue;
@@ -182,15 +186,23 @@ fn segment_hits(world: &World, j: usize, a: P3, b: P3) -> bool {
 /// Knowledge of a grid: 0 unknown, 1 known free, 2 known blocked, per node.
 #[derive(Debug, Clone, PartialEq)]
 pub struct KnownGrid {
+    /// The world dimension (2 or 3).
     pub dim: usize,
+    /// Nodes per axis (1 on the unused z axis of a 2D grid).
     pub size: [usize; 3],
+    /// The position of node `(0, 0, 0)`.
     pub origin: P3,
+    /// The node spacing, metres.
     pub resolution: f64,
+    /// Per node ([`Grid`]'s layout): [`UNKNOWN`], [`FREE`] or [`BLOCKED`].
     pub state: Vec<u8>,
 }
 
+/// A node no ray has reached.
 pub const UNKNOWN: u8 = 0;
+/// A node a ray passed through.
 pub const FREE: u8 = 1;
+/// A node a ray stopped at: blocked in the true map.
 pub const BLOCKED: u8 = 2;
 
 impl KnownGrid {

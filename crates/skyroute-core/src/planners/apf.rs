@@ -1,16 +1,18 @@
 //! The machinery shared by the potential-field planners (shared/spec/apf.md sections 0
 //! and 4): the obstacle view the forces read, the certified collision check, the trap
-//! detector (C1..C5), the stepping state [`ApfStepper`] and the plan loop.
+//! detector (C1..C5, in [`super::apf_trap`]), the stepping state [`ApfStepper`] and the plan loop.
 //!
 //! The three force models live in their own modules ([`super::apf_classic`],
-//! [`super::apf_improved`], [`super::apf3d_planes`]); this module only needs a
-//! [`Model`] that turns "where am I, what is near" into a step direction.
+//! [`super::apf_improved`], [`super::apf3d_planes`]), which stand on this one; it only
+//! needs a [`ForceModel`] that turns "where am I, what is near" into a step direction.
+//! [`super::apf_model`], above the models, picks one by name (the hybrid flies any).
 //!
 //! The stepping API is public so that the hybrid planner can fly APF, stop at a trap,
 //! run A*, and resume, and so that it can hand in only the obstacles sensed so far:
 //!
 //! ```
-//! use skyroute_core::planners::apf::{ApfStepper, ObstacleSet, StepOutcome};
+//! use skyroute_core::planners::apf::{ObstacleSet, StepOutcome};
+//! use skyroute_core::planners::apf_model;
 //! use skyroute_core::scenario::{PlannerConfig, Scenario};
 //! let scn = Scenario::from_toml_str(r#"
 //!     [world]
@@ -24,7 +26,7 @@
 //!     goal = [28, 28]
 //! "#, None).unwrap();
 //! let cfg = PlannerConfig::named("apf_improved");
-//! let mut apf = ApfStepper::from_config(&scn, &cfg).unwrap();
+//! let mut apf = apf_model::stepper(&scn, &cfg).unwrap();
 //! // Known obstacles: none yet (an unknown environment); add what the sensor sees.
 //! let mut known = ObstacleSet::empty(scn.world.dim, scn.uav.inflation());
 //! known.push(&scn.world.obstacles[0]);
@@ -37,17 +39,18 @@
 //! assert!(matches!(outcome, StepOutcome::Reached { .. }));
 //! ```
 
-use super::{apf3d_planes, apf_classic, apf_improved};
 use crate::error::{Error, Result};
+use crate::event::EventKind;
 use crate::geom::{add, dist, dot, norm, scale, sub, unit, P3};
-use crate::params::ParamReader;
+use crate::params::{ParamKind, ParamReader, ParamSpec, Range};
 use crate::plan::{Event, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
 use crate::termination::{Limits, Stop};
 use crate::threat::Threat;
-use std::collections::VecDeque;
 
 // ---------------------------------------------------------------------------------------
+pub use super::apf_trap::{Criterion, Observation, TrapDetector, TrapParams};
+use super::apf_trap::{OSC_COS, OSC_FRAC, TRAP_DELTA, TRAP_EPS_F, TRAP_EPS_G, TRAP_N};
 pub use crate::validity::{path_min_clearance, ObstacleSet, Sample, VoxelSet};
 
 // ---------------------------------------------------------------------------------------
@@ -99,18 +102,18 @@ pub fn threat_force(threats: &[Threat], p: P3, g: P3, attraction: f64, gain: f64
 /// The parameters of section 0 and 4 shared by every APF planner.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Common {
-    /// `step` (m): the length `l` of one step. Default 0.5 m = half the default grid
+    /// `step_m`: the length `l` of one step. Default 0.5 m = half the default grid
     /// resolution and half the default UAV inflation, so one step can never jump across
     /// the 1 m clearance band and the path is smooth at the paper's 120 m scale.
     pub step: f64,
-    /// `goal_tol` (m): success radius. Default `step` (spec section 1). Must be
-    /// `>= step / 2`: a fixed-length step can otherwise hop over the goal for ever.
+    /// `goal_tol_m`: success radius. Default `step_m` (spec section 1). Must be
+    /// `>= step_m / 2`: a fixed-length step can otherwise hop over the goal for ever.
     pub goal_tol: f64,
-    /// `rho0` (m): influence distance. Default 5 m: a few steps of warning before a
+    /// `rho0_m`: influence distance. Default 5 m: a few steps of warning before a
     /// 1 m-inflated obstacle, and less than the smallest gap of the paper's random
     /// circles at which repulsion from both sides would close a corridor.
     pub rho0: f64,
-    /// `rho_min` (m): clamp of the clearance, keeps the forces finite. Default 1e-3 m
+    /// `rho_min_m`: clamp of the clearance, keeps the forces finite. Default 1e-3 m
     /// (spec section 0).
     pub rho_min: f64,
     /// `threat_gain`: gain of [`threat_force`], in units of the attraction. Default 0.5:
@@ -122,62 +125,80 @@ pub struct Common {
     pub trap: TrapParams,
 }
 
+/// `step_m`: the length `l` of one step.
+pub const STEP: ParamSpec = ParamSpec {
+    name: "step_m",
+    aliases: &["step"],
+    kind: ParamKind::number(0.5, Range::POSITIVE),
+    unit: "m",
+    doc: "step length; half the default resolution and inflation, so a step never jumps the 1 m clearance band",
+};
+/// `goal_tol_m`: the success radius.
+pub const GOAL_TOL: ParamSpec = ParamSpec {
+    name: "goal_tol_m",
+    aliases: &["goal_tol"],
+    kind: ParamKind::number_by("step_m", Range::POSITIVE),
+    unit: "m",
+    doc: "success radius (must be >= step_m / 2)",
+};
+/// `rho0_m`: the influence distance.
+pub const RHO0: ParamSpec = ParamSpec {
+    name: "rho0_m",
+    aliases: &["rho0"],
+    kind: ParamKind::number(5.0, Range::POSITIVE),
+    unit: "m",
+    doc: "influence distance of an obstacle",
+};
+/// `rho_min_m`: the clamp of the clearance.
+pub const RHO_MIN: ParamSpec = ParamSpec {
+    name: "rho_min_m",
+    aliases: &["rho_min"],
+    kind: ParamKind::number(1e-3, Range::POSITIVE),
+    unit: "m",
+    doc: "clamp of the clearance, keeps the forces finite (below rho0_m)",
+};
+/// `threat_gain`: the threat repulsion, in units of the attraction.
+pub const THREAT_GAIN: ParamSpec = ParamSpec {
+    name: "threat_gain",
+    aliases: &[],
+    kind: ParamKind::number(0.5, Range::NON_NEGATIVE),
+    unit: "",
+    doc: "threat repulsion in units of the attraction (a threat alone never traps; 0 ignores threats)",
+};
+/// `k`: the attraction gain of the classic and the improved model (the plane model has
+/// one per plane).
+pub const ATTRACTION_GAIN: ParamSpec = ParamSpec {
+    name: "k",
+    aliases: &[],
+    kind: ParamKind::number(1.0, Range::POSITIVE),
+    unit: "",
+    doc: "attraction gain",
+};
+
+/// The parameters every APF model reads ([`Common`], [`TrapParams`]).
+pub const COMMON_PARAMS: &[ParamSpec] =
+    &[STEP, GOAL_TOL, RHO0, RHO_MIN, THREAT_GAIN, TRAP_N, TRAP_DELTA, TRAP_EPS_G, TRAP_EPS_F, OSC_COS, OSC_FRAC];
+
 impl Common {
     /// Reads the shared parameters; `max_steps` is the C5 budget.
     pub fn read(r: &mut ParamReader, max_steps: u64) -> Result<Common> {
-        let step = r.positive("step", 0.5)?;
-        let goal_tol = r.positive("goal_tol", step)?;
+        let step = r.number(&STEP)?;
+        let goal_tol = r.number_or(&GOAL_TOL, step)?;
         if goal_tol < 0.5 * step {
             return Err(Error::param(
-                "goal_tol",
+                r.given_name(&GOAL_TOL),
                 goal_tol,
-                format!("must be >= step / 2 = {} (a step of fixed length cannot otherwise converge)", 0.5 * step),
+                format!("must be >= step_m / 2 = {} (a step of fixed length cannot otherwise converge)", 0.5 * step),
             ));
         }
-        let rho0 = r.positive("rho0", 5.0)?;
-        let rho_min = r.positive("rho_min", 1e-3)?;
+        let rho0 = r.number(&RHO0)?;
+        let rho_min = r.number(&RHO_MIN)?;
         if rho_min >= rho0 {
-            return Err(Error::param("rho_min", rho_min, format!("must be below rho0 = {rho0}")));
+            return Err(Error::param(r.given_name(&RHO_MIN), rho_min, format!("must be below rho0_m = {rho0}")));
         }
-        let threat_gain = r.non_negative("threat_gain", 0.5)?;
+        let threat_gain = r.number(&THREAT_GAIN)?;
         let trap = TrapParams::read(r, step, max_steps)?;
         Ok(Common { step, goal_tol, rho0, rho_min, threat_gain, trap })
-    }
-}
-
-/// Parameters of the trap detector (spec section 4).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TrapParams {
-    /// `trap_n`: the window `N` of C1, C2 and C4, in steps. Default 20 (spec).
-    pub n: usize,
-    /// `trap_delta` (m): C1 fires when `|p_k - p_(k-N)| < delta`. Default `2 * step`.
-    pub delta: f64,
-    /// `trap_eps_g` (m): C2 fires when the goal distance shrank by less than this over
-    /// `N` steps. Default `0.5 * step`.
-    pub eps_g: f64,
-    /// `trap_eps_f`: C3 fires when `|F| < eps_f * |F_att|`. Default 1e-3.
-    pub eps_f: f64,
-    /// `osc_cos`: a step whose heading has `cos < osc_cos` with the previous one is a
-    /// reversal (C4). Default -0.5 (spec).
-    pub osc_cos: f64,
-    /// `osc_frac`: C4 fires when at least this fraction of the last `N` steps are
-    /// reversals. Default 0.5 ("half", spec).
-    pub osc_frac: f64,
-    /// C5: the step budget (`planner.max_steps`, default `10 * straight_line / step + 1000`).
-    pub max_steps: u64,
-}
-
-impl TrapParams {
-    fn read(r: &mut ParamReader, step: f64, max_steps: u64) -> Result<TrapParams> {
-        Ok(TrapParams {
-            n: r.int("trap_n", 20, 1)? as usize,
-            delta: r.non_negative("trap_delta", 2.0 * step)?,
-            eps_g: r.float("trap_eps_g", 0.5 * step)?,
-            eps_f: r.non_negative("trap_eps_f", 1e-3)?,
-            osc_cos: r.in_range("osc_cos", -0.5, -1.0, 1.0)?,
-            osc_frac: r.in_range("osc_frac", 0.5, 0.0, 1.0)?,
-            max_steps,
-        })
     }
 }
 
@@ -185,135 +206,6 @@ impl TrapParams {
 pub fn default_max_steps(scn: &Scenario, step: f64) -> u64 {
     let s = 10.0 * dist(scn.start, scn.goal) / step + 1000.0;
     s.min(1e12) as u64
-}
-
-// ---------------------------------------------------------------------------------------
-// Trap detection.
-
-/// Which trap criterion of spec section 4 fired.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Criterion {
-    /// No displacement over `N` steps.
-    C1,
-    /// No progress towards the goal over `N` steps.
-    C2,
-    /// Vanishing total force.
-    C3,
-    /// Oscillation: heading reversals on at least half of the last `N` steps.
-    C4,
-    /// Step budget exhausted.
-    C5,
-}
-
-impl Criterion {
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            Criterion::C1 => "C1",
-            Criterion::C2 => "C2",
-            Criterion::C3 => "C3",
-            Criterion::C4 => "C4",
-            Criterion::C5 => "C5",
-        }
-    }
-}
-
-/// What one step looked like, for the [`TrapDetector`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Observation {
-    /// Steps taken so far (after this one).
-    pub steps: u64,
-    /// Position after the step.
-    pub pos: P3,
-    /// Goal distance after the step.
-    pub rho_g: f64,
-    /// `|F|` and `|F_att|` of the force that produced the step.
-    pub force: f64,
-    pub attraction: f64,
-    /// Unit direction actually flown (`None`: the step did not move).
-    pub heading: Option<P3>,
-}
-
-/// The trap detector of spec section 4, reusable on its own: feed it every step with
-/// [`TrapDetector::observe`]; [`TrapDetector::reset`] after an escape.
-#[derive(Debug, Clone)]
-pub struct TrapDetector {
-    params: TrapParams,
-    /// The last `N + 1` positions with their goal distance.
-    history: VecDeque<(P3, f64)>,
-    /// For the last `N` steps: was it a heading reversal?
-    reversals: VecDeque<bool>,
-    reversal_count: usize,
-    last_heading: Option<P3>,
-}
-
-impl TrapDetector {
-    /// A detector that starts watching at `start`.
-    pub fn new(params: TrapParams, start: P3, rho_g: f64) -> Self {
-        let mut t = TrapDetector {
-            params,
-            history: VecDeque::with_capacity(params.n + 2),
-            reversals: VecDeque::with_capacity(params.n + 1),
-            reversal_count: 0,
-            last_heading: None,
-        };
-        t.reset(start, rho_g);
-        t
-    }
-
-    pub fn params(&self) -> &TrapParams {
-        &self.params
-    }
-
-    /// Forgets the history (after an escape, or a jump of the position).
-    pub fn reset(&mut self, at: P3, rho_g: f64) {
-        self.history.clear();
-        self.history.push_back((at, rho_g));
-        self.reversals.clear();
-        self.reversal_count = 0;
-        self.last_heading = None;
-    }
-
-    /// Records one step; returns the first criterion (C1..C5 in order) that fires.
-    pub fn observe(&mut self, o: &Observation) -> Option<Criterion> {
-        let p = &self.params;
-        let n = p.n;
-        self.history.push_back((o.pos, o.rho_g));
-        if self.history.len() > n + 1 {
-            self.history.pop_front();
-        }
-        let rev = match (self.last_heading, o.heading) {
-            (Some(a), Some(b)) => dot(a, b) < p.osc_cos,
-            _ => false,
-        };
-        if o.heading.is_some() {
-            self.last_heading = o.heading;
-        }
-        self.reversals.push_back(rev);
-        self.reversal_count += rev as usize;
-        if self.reversals.len() > n {
-            self.reversal_count -= self.reversals.pop_front().unwrap_or(false) as usize;
-        }
-        let full = self.history.len() == n + 1;
-        if full {
-            let (old_p, old_rho) = self.history[0];
-            if dist(o.pos, old_p) < p.delta {
-                return Some(Criterion::C1);
-            }
-            if old_rho - o.rho_g < p.eps_g {
-                return Some(Criterion::C2);
-            }
-        }
-        if o.force < p.eps_f * o.attraction {
-            return Some(Criterion::C3);
-        }
-        if self.reversals.len() == n && self.reversal_count as f64 >= p.osc_frac * n as f64 {
-            return Some(Criterion::C4);
-        }
-        if o.steps >= p.max_steps {
-            return Some(Criterion::C5);
-        }
-        None
-    }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -330,32 +222,22 @@ pub struct Direction {
     pub attraction: f64,
 }
 
-/// Which force law drives the steps.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Model {
-    Classic(apf_classic::ClassicParams),
-    Improved(apf_improved::ImprovedParams),
-    Planes(apf3d_planes::PlanesParams),
+/// A force law: what turns "where am I, what is near" into a step direction. The three
+/// models implement it (`ClassicParams`, `ImprovedParams`, `PlanesParams`), and
+/// [`super::apf_model::Model`] for any of them chosen by name.
+pub trait ForceModel {
+    /// The planner name of the model.
+    fn name(&self) -> &'static str;
+    /// The step direction at `p` towards `goal`.
+    fn direction(&self, c: &Common, p: P3, goal: P3, obs: &ObstacleSet, threats: &[Threat]) -> Direction;
 }
 
-impl Model {
-    /// The planner name of the model.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Model::Classic(_) => "apf_classic",
-            Model::Improved(_) => "apf_improved",
-            Model::Planes(_) => "apf3d_planes",
-        }
-    }
-
-    /// The step direction at `p` towards `goal`.
-    pub fn direction(&self, c: &Common, p: P3, goal: P3, obs: &ObstacleSet, threats: &[Threat]) -> Direction {
-        match self {
-            Model::Classic(m) => m.direction(c, p, goal, obs, threats),
-            Model::Improved(m) => m.direction(c, p, goal, obs, threats),
-            Model::Planes(m) => m.direction(c, p, goal, obs, threats),
-        }
-    }
+/// The shared parameters of `cfg` ([`Common`]) with the C5 budget `cfg.max_steps`
+/// (default [`default_max_steps`]), read from `r` (the model then reads its own).
+pub fn read_common(scn: &Scenario, cfg: &PlannerConfig, r: &mut ParamReader) -> Result<Common> {
+    let mut common = Common::read(r, 0)?;
+    common.trap.max_steps = cfg.max_steps.unwrap_or_else(|| default_max_steps(scn, common.step));
+    Ok(common)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -365,19 +247,34 @@ impl Model {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum StepOutcome {
     /// Took one step to `to`.
-    Moved { to: P3 },
+    Moved {
+        /// The new position.
+        to: P3,
+    },
     /// Within `goal_tol` of the goal with a clear last segment: the position is now the
     /// goal itself (the caller appends it as the last vertex).
-    Reached { goal: P3 },
+    Reached {
+        /// The goal (the new position).
+        goal: P3,
+    },
     /// A trap (or the budget, C5) at `at`; the position did not change.
-    Trapped { criterion: Criterion, at: P3 },
+    Trapped {
+        /// The criterion that fired.
+        criterion: Criterion,
+        /// Where.
+        at: P3,
+    },
 }
 
-/// The state of one potential-field flight: position, step count and trap detector.
+/// The state of one potential-field flight under the force law `M`: position, step
+/// count and trap detector.
 #[derive(Debug, Clone)]
-pub struct ApfStepper {
-    pub model: Model,
+pub struct ApfStepper<M> {
+    /// The force law.
+    pub model: M,
+    /// The shared parameters.
     pub common: Common,
+    /// The goal.
     pub goal: P3,
     pos: P3,
     steps: u64,
@@ -389,32 +286,16 @@ pub struct ApfStepper {
     done: Option<StepOutcome>,
 }
 
-impl ApfStepper {
+impl<M: ForceModel> ApfStepper<M> {
     /// A stepper from `start` to `goal` inside the box `[lo, hi]`.
-    pub fn new(model: Model, common: Common, dim: usize, start: P3, goal: P3, lo: P3, hi: P3) -> Self {
+    pub fn new(model: M, common: Common, dim: usize, start: P3, goal: P3, lo: P3, hi: P3) -> Self {
         let detector = TrapDetector::new(common.trap, start, dist(start, goal));
         ApfStepper { model, common, goal, pos: start, steps: 0, detector, dim, lo, hi, done: None }
     }
 
-    /// The stepper of the planner `cfg.name` (`apf_classic`, `apf_improved`,
-    /// `apf3d_planes`) for `scn`, with its parameters read (unknown names rejected).
-    pub fn from_config(scn: &Scenario, cfg: &PlannerConfig) -> Result<Self> {
-        Self::from_config_as(scn, cfg, &cfg.name)
-    }
-
-    /// As [`ApfStepper::from_config`], for the planner `name` whatever `cfg.name` says
-    /// (the hybrid reads its APF parameters this way).
-    pub fn from_config_as(scn: &Scenario, cfg: &PlannerConfig, name: &str) -> Result<Self> {
-        let mut r = ParamReader::new(&cfg.params);
-        let mut common = Common::read(&mut r, 0)?;
-        common.trap.max_steps = cfg.max_steps.unwrap_or_else(|| default_max_steps(scn, common.step));
-        let model = match name {
-            "apf_classic" => Model::Classic(apf_classic::ClassicParams::read(&mut r, &common)?),
-            "apf_improved" => Model::Improved(apf_improved::ImprovedParams::read(&mut r, &common)?),
-            "apf3d_planes" => Model::Planes(apf3d_planes::PlanesParams::read(&mut r, &common)?),
-            other => return Err(Error::UnknownPlanner { name: other.into(), known: super::PLANNERS.join(", ") }),
-        };
-        r.finish()?;
+    /// A stepper for `scn`'s flight, from its start to its goal, inside its bounds and
+    /// its flat altitude band.
+    pub fn in_scenario(model: M, common: Common, scn: &Scenario) -> Self {
         let w = &scn.world;
         let mut lo = [w.bounds[0][0], w.bounds[1][0], w.bounds[2][0]];
         let mut hi = [w.bounds[0][1], w.bounds[1][1], w.bounds[2][1]];
@@ -427,7 +308,7 @@ impl ApfStepper {
             lo[2] = ground.max(lo[2]);
             hi[2] = scn.constraints.h_max.unwrap_or(hi[2]).min(hi[2]);
         }
-        Ok(Self::new(model, common, w.dim, scn.start, scn.goal, lo, hi))
+        Self::new(model, common, w.dim, scn.start, scn.goal, lo, hi)
     }
 
     /// The current position.
@@ -551,16 +432,10 @@ impl ApfStepper {
 // ---------------------------------------------------------------------------------------
 // The plan loop shared by the three planners.
 
-/// Plans `scn` with the APF planner `name`: flies the stepper until the goal, a trap
-/// (status `local_minimum`, with an event naming the criterion) or the deadline
-/// (`timeout`).
-pub fn run(scn: &Scenario, cfg: &PlannerConfig, name: &str) -> Result<Plan> {
-    super::finish_stop(name, scn, cfg, run_within(scn, cfg, name, &cfg.limits()?))
-}
-
-/// As [`run`], within `limits` (the deadline of the whole run, the memory budget).
-pub fn run_within(scn: &Scenario, cfg: &PlannerConfig, name: &str, limits: &Limits) -> Result<Plan, Stop> {
-    let mut st = ApfStepper::from_config_as(scn, cfg, name)?;
+/// Flies `st` over `scn` until the goal, a trap (status `local_minimum`, with an event
+/// naming the criterion) or the deadline of `limits` (`timeout`): the plan of each APF
+/// planner.
+pub fn fly_within<M: ForceModel>(scn: &Scenario, mut st: ApfStepper<M>, limits: &Limits) -> Result<Plan, Stop> {
     let obs = ObstacleSet::from_world_within(&scn.world, scn.uav.inflation(), limits)?;
     let deadline = limits.deadline;
     let threats = &scn.world.threats;
@@ -569,7 +444,7 @@ pub fn run_within(scn: &Scenario, cfg: &PlannerConfig, name: &str, limits: &Limi
     let status = loop {
         // One step costs far more than reading the clock (several obstacle queries).
         if deadline.passed() {
-            let mut e = Event::new(st.steps(), "timeout");
+            let mut e = Event::new(st.steps(), EventKind::Timeout);
             e.position = Some(st.position());
             plan.events.push(e);
             break Status::Timeout;
@@ -583,7 +458,7 @@ pub fn run_within(scn: &Scenario, cfg: &PlannerConfig, name: &str, limits: &Limi
                 break Status::Exact;
             }
             StepOutcome::Trapped { criterion, at } => {
-                let mut e = Event::new(st.steps(), "local_minimum");
+                let mut e = Event::new(st.steps(), EventKind::LocalMinimum);
                 e.criterion = Some(criterion.as_str().into());
                 e.position = Some(at);
                 plan.events.push(e);

@@ -47,14 +47,8 @@
 //! updated in place after that).
 //!
 //! Parameters: those of the APF model flown (see `apf_improved` / `apf3d_planes`), plus
-//!
-//! | name | default | meaning |
-//! |---|---|---|
-//! | `apf` | `apf_improved` (2D), `apf3d_planes` (3D) | the field flown; `apf_classic` also works |
-//! | `max_escapes` | 3 | escapes before following A* to the goal (>= 0; 0 = A* at the first trap) |
-//! | `d_exit` | `rho0 + step` | the exit distance `D_exit` (m) |
-//! | `heuristic_weight` | 1.0 | A*'s heuristic weight (>= 1) |
-//! | `corner_cutting` | false | A*'s corner rule |
+//! the hybrid's own, declared in [`PARAMS`] (`apf`, `max_escapes`, `d_exit_m` and the shared
+//! grid-search set); `docs/planners/hybrid.md` lists them.
 //!
 //! Budgets: `planner.max_steps` bounds the APF steps (C5, status `timeout`), and also the
 //! A* nodes followed; `planner.max_expansions` each A* search; `planner.deadline_s` the
@@ -83,12 +77,14 @@
 //! ```
 
 use super::apf::{ApfStepper, ObstacleSet, StepOutcome, VoxelSet};
+use super::apf_model::{self, Model};
 use super::gridplan::{block_outside_band_until, connect_node, grid_inflation, planning_grid_within};
 use crate::cost_edges::MissionCost;
 use crate::error::{Error, Result};
+use crate::event::EventKind;
 use crate::geom::{dist, dot, sub, P3};
 use crate::grid::Grid;
-use crate::params::{ParamReader, Params, CORNER_CUTTING, HEURISTIC_WEIGHT};
+use crate::params::{select, Fallback, ParamKind, ParamReader, ParamSpec, Range, CORNER_CUTTING, HEURISTIC_WEIGHT};
 use crate::plan::{Event, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
 use crate::search::{GridMap, GridSearch, GridSearchOptions, SearchStatus};
@@ -100,33 +96,63 @@ use std::time::Instant;
 /// The hybrid's own parameters (the rest go to the APF model).
 #[derive(Debug, Clone, PartialEq)]
 pub struct HybridParams {
+    /// The APF model flown ([`APF`]).
     pub apf: String,
+    /// Escapes before A*'s path is followed to the goal ([`MAX_ESCAPES`]).
     pub max_escapes: u64,
+    /// The exit distance, metres (`None`: `rho0_m + step_m`; [`D_EXIT`]).
     pub d_exit: Option<f64>,
+    /// A*'s heuristic weight.
     pub heuristic_weight: f64,
+    /// A*'s corner rule.
     pub corner_cutting: bool,
 }
 
-const OWN: &[&str] = &["apf", "max_escapes", "d_exit", "heuristic_weight", "corner_cutting"];
+/// `apf`: the field flown.
+pub const APF: ParamSpec = ParamSpec {
+    name: "apf",
+    aliases: &[],
+    kind: ParamKind::Word {
+        default: Fallback::Rule("apf_improved (2D), apf3d_planes (3D)"),
+        options: &["apf_classic", "apf_improved", "apf3d_planes"],
+    },
+    unit: "",
+    doc: "the field flown (its own parameters apply too)",
+};
+/// `max_escapes`: A* escapes before A* is followed to the goal.
+pub const MAX_ESCAPES: ParamSpec = ParamSpec {
+    name: "max_escapes",
+    aliases: &[],
+    kind: ParamKind::Integer { default: 3, min: 0 },
+    unit: "",
+    doc: "escapes before A*'s path is followed to the goal",
+};
+/// `d_exit_m`: how far an escape follows A* past the trap.
+pub const D_EXIT: ParamSpec = ParamSpec {
+    name: "d_exit_m",
+    aliases: &["d_exit"],
+    kind: ParamKind::number_by("rho0_m + step_m", Range::POSITIVE),
+    unit: "m",
+    doc: "exit distance: an escape follows A* until this far from the trap",
+};
+
+/// The hybrid's own parameters (the APF model it flies reads the rest).
+pub const PARAMS: &[ParamSpec] = &[APF, MAX_ESCAPES, D_EXIT, HEURISTIC_WEIGHT, CORNER_CUTTING];
 
 impl HybridParams {
     /// Splits `cfg` into the hybrid's parameters and the APF model's configuration.
     pub fn split(scn: &Scenario, cfg: &PlannerConfig) -> Result<(HybridParams, PlannerConfig)> {
-        let mine: Params =
-            cfg.params.iter().filter(|(k, _)| OWN.contains(&k.as_str())).map(|(k, v)| (k.clone(), v.clone())).collect();
+        let mine = select(&cfg.params, PARAMS);
         let mut r = ParamReader::new(&mine);
         let default_apf = if scn.world.dim == 3 { "apf3d_planes" } else { "apf_improved" };
-        let apf = r.choice("apf", default_apf, &["apf_classic", "apf_improved", "apf3d_planes"])?;
-        let max_escapes = r.int("max_escapes", 3, 0)? as u64;
-        let d_exit = match mine.get("d_exit") {
-            Some(_) => Some(r.positive("d_exit", 1.0)?),
-            None => None,
-        };
-        let heuristic_weight = r.declared_float(&HEURISTIC_WEIGHT)?;
-        let corner_cutting = r.declared_bool(&CORNER_CUTTING)?;
+        let apf = r.word_or(&APF, default_apf)?;
+        let max_escapes = u64::try_from(r.integer(&MAX_ESCAPES)?).unwrap_or(0);
+        let d_exit = r.number_opt(&D_EXIT)?;
+        let heuristic_weight = r.number(&HEURISTIC_WEIGHT)?;
+        let corner_cutting = r.flag(&CORNER_CUTTING)?;
         r.finish()?;
         let mut rest = cfg.clone();
-        rest.params.retain(|k, _| !OWN.contains(&k.as_str()));
+        rest.params.retain(|k, _| !crate::params::declares(PARAMS, k));
         Ok((HybridParams { apf, max_escapes, d_exit, heuristic_weight, corner_cutting }, rest))
     }
 }
@@ -406,7 +432,7 @@ impl<'a> Flight<'a> {
             if let Some(m) = self.map.as_mut() {
                 m.block_shape(s, self.grid_inflation, &deadline)?;
             }
-            let mut e = Event::new(self.plan.stats.steps, "sensed_obstacle");
+            let mut e = Event::new(self.plan.stats.steps, EventKind::SensedObstacle);
             e.position = Some(at);
             e.detail = Some(format!("world.obstacles[{i}] ({}){how}", s.kind()));
             e.obstacles = Some(vec![i]);
@@ -437,7 +463,7 @@ impl<'a> Flight<'a> {
                 }
             }
             vs.order.extend_from_slice(&new);
-            let mut e = Event::new(self.plan.stats.steps, "sensed_voxels");
+            let mut e = Event::new(self.plan.stats.steps, EventKind::SensedVoxels);
             e.position = Some(at);
             e.detail = Some(format!("{} voxels newly known blocked ({} known in all)", new.len(), vs.order.len()));
             self.plan.events.push(e);
@@ -494,7 +520,7 @@ impl<'a> Flight<'a> {
             match self.route(q)? {
                 Route::Found(r) => {
                     self.event(
-                        "backtrack",
+                        EventKind::Backtrack,
                         at,
                         Some(format!("backing out {} flown vertices to {:?}", back.len(), &q[..self.scn.world.dim])),
                     );
@@ -555,14 +581,14 @@ impl<'a> Flight<'a> {
         Ok(out)
     }
 
-    fn event(&mut self, kind: &str, at: P3, detail: Option<String>) {
+    fn event(&mut self, kind: EventKind, at: P3, detail: Option<String>) {
         let mut e = Event::new(self.plan.stats.steps, kind);
         e.position = Some(at);
         e.detail = detail;
-        if let (Some((known, _)), "replan" | "escape_started") = (&self.sensed, kind) {
+        if let (Some((known, _)), EventKind::Replan | EventKind::EscapeStarted) = (&self.sensed, kind) {
             e.obstacles = Some(known.order.clone());
         }
-        if let (Some(vs), "replan" | "escape_started") = (&self.voxels, kind) {
+        if let (Some(vs), EventKind::Replan | EventKind::EscapeStarted) = (&self.voxels, kind) {
             let n = vs.order.len();
             e.detail = Some(match e.detail.take() {
                 Some(d) => format!("{d}; {n} voxels known blocked"),
@@ -608,7 +634,7 @@ impl<'a> Flight<'a> {
         }
         if !self.truth.segment_clear(p, q) {
             self.event(
-                "collision",
+                EventKind::Collision,
                 p,
                 Some(format!("the move to {:?} touches an obstacle not yet sensed", &q[..self.scn.world.dim])),
             );
@@ -621,7 +647,7 @@ impl<'a> Flight<'a> {
 
     /// Follows an A* route from the current position; `exit` decides where to leave it
     /// (`None`: to the goal). Replans when a newly sensed obstacle blocks the rest.
-    fn follow(&mut self, mut route: Vec<P3>, exit: Option<(&ApfStepper, P3, f64)>) -> Result<(End, P3), Stop> {
+    fn follow(&mut self, mut route: Vec<P3>, exit: Option<(&ApfStepper<Model>, P3, f64)>) -> Result<(End, P3), Stop> {
         let mut i = 0;
         loop {
             if i >= route.len() {
@@ -629,12 +655,12 @@ impl<'a> Flight<'a> {
             }
             if self.moves >= self.max_moves {
                 let at = *self.path.last().unwrap_or(&self.scn.start);
-                self.event("timeout", at, Some("max_steps reached while following A*".into()));
+                self.event(EventKind::Timeout, at, Some("max_steps reached while following A*".into()));
                 return Ok((End::Done(Status::Timeout), at));
             }
             if self.deadline.passed() {
                 let at = *self.path.last().unwrap_or(&self.scn.start);
-                self.event("timeout", at, Some("deadline_s passed".into()));
+                self.event(EventKind::Timeout, at, Some("deadline_s passed".into()));
                 return Ok((End::Done(Status::Timeout), at));
             }
             let q = route[i];
@@ -642,7 +668,7 @@ impl<'a> Flight<'a> {
                 Some(End::Sensed) => {
                     let at = *self.path.last().unwrap_or(&self.scn.start);
                     self.plan.stats.replans += 1;
-                    self.event("replan", at, Some("a newly sensed obstacle blocks the next A* move".into()));
+                    self.event(EventKind::Replan, at, Some("a newly sensed obstacle blocks the next A* move".into()));
                     match self.route(at)? {
                         Route::Found(r) => {
                             route = r;
@@ -650,11 +676,11 @@ impl<'a> Flight<'a> {
                             continue;
                         }
                         Route::NoPath(why) => {
-                            self.event("infeasible", at, Some(why));
+                            self.event(EventKind::Infeasible, at, Some(why));
                             return Ok((End::Done(Status::Infeasible), at));
                         }
                         Route::Budget(why) => {
-                            self.event("timeout", at, Some(why));
+                            self.event(EventKind::Timeout, at, Some(why));
                             return Ok((End::Done(Status::Timeout), at));
                         }
                     }
@@ -665,7 +691,7 @@ impl<'a> Flight<'a> {
             let sensed = self.sense(q)?;
             if sensed.any() && self.rest_blocked(q, &route[i + 1..], sensed) {
                 self.plan.stats.replans += 1;
-                self.event("replan", q, Some("a newly sensed obstacle blocks the A* path".into()));
+                self.event(EventKind::Replan, q, Some("a newly sensed obstacle blocks the A* path".into()));
                 match self.route(q)? {
                     Route::Found(r) => {
                         route = r;
@@ -673,11 +699,11 @@ impl<'a> Flight<'a> {
                         continue;
                     }
                     Route::NoPath(why) => {
-                        self.event("infeasible", q, Some(why));
+                        self.event(EventKind::Infeasible, q, Some(why));
                         return Ok((End::Done(Status::Infeasible), q));
                     }
                     Route::Budget(why) => {
-                        self.event("timeout", q, Some(why));
+                        self.event(EventKind::Timeout, q, Some(why));
                         return Ok((End::Done(Status::Timeout), q));
                     }
                 }
@@ -710,7 +736,7 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
 /// index, sensing, the known grid, the searches), the memory budget the grids.
 pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Result<Plan, Stop> {
     let (hp, apf_cfg) = HybridParams::split(scn, cfg)?;
-    let mut apf = ApfStepper::from_config_as(scn, &apf_cfg, &hp.apf)?;
+    let mut apf = apf_model::stepper_as(scn, &apf_cfg, &hp.apf)?;
     let infl = scn.uav.inflation();
     let world = &scn.world;
     let grid_infl = grid_inflation(world, infl, hp.corner_cutting);
@@ -775,7 +801,7 @@ pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Resu
         // A step (and its sensing) costs far more than reading the clock.
         if f.deadline.passed() {
             let at = apf.position();
-            f.event("timeout", at, Some("deadline_s passed".into()));
+            f.event(EventKind::Timeout, at, Some("deadline_s passed".into()));
             break Status::Timeout;
         }
         let outcome = apf.step(&f.known, &world.threats);
@@ -802,7 +828,7 @@ pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Resu
                 break Status::Exact;
             }
             StepOutcome::Trapped { criterion, at } => {
-                let mut e = Event::new(apf.steps(), "local_minimum");
+                let mut e = Event::new(apf.steps(), EventKind::LocalMinimum);
                 e.criterion = Some(criterion.as_str().into());
                 e.position = Some(at);
                 f.plan.events.push(e);
@@ -817,17 +843,17 @@ pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Resu
                 let route = match f.route_or_backtrack(at)? {
                     Route::Found(r) => r,
                     Route::NoPath(why) => {
-                        f.event("infeasible", at, Some(why));
+                        f.event(EventKind::Infeasible, at, Some(why));
                         break Status::Infeasible;
                     }
                     Route::Budget(why) => {
-                        f.event("timeout", at, Some(why));
+                        f.event(EventKind::Timeout, at, Some(why));
                         break Status::Timeout;
                     }
                 };
                 let final_escape = f.plan.stats.escapes > hp.max_escapes;
                 f.event(
-                    "escape_started",
+                    EventKind::EscapeStarted,
                     at,
                     Some(if final_escape { "following A* to the goal".into() } else { format!("D_exit = {d_exit} m") }),
                 );
@@ -836,7 +862,7 @@ pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Resu
                 match end {
                     End::Done(s) => break s,
                     End::Go | End::Sensed => {
-                        f.event("escape_ended", q, None);
+                        f.event(EventKind::EscapeEnded, q, None);
                         apf.resume_at(q);
                     }
                 }

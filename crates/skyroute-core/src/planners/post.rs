@@ -22,8 +22,9 @@
 
 use crate::constraints::{self, heading_vector, DEFAULT_ENTRY_LENGTH_M};
 use crate::error::Result;
+use crate::event::EventKind;
 use crate::geom::P3;
-use crate::params::{ParamReader, Params};
+use crate::params::{declares, select, ParamKind, ParamReader, ParamSpec, Range};
 use crate::plan::{Event, Plan, Source, Status};
 use crate::scenario::{validate_point, PlannerConfig, Scenario};
 use crate::smooth;
@@ -54,25 +55,51 @@ pub const DEFAULT_WAYPOINT_TOLERANCE_M: f64 = 0.5;
 /// The most passes of continuous shortcutting ([`smooth::tighten`]).
 const TIGHTEN_PASSES: usize = 8;
 
-const NAMES: &[&str] = &["shortcut", "smooth", "smooth_corner_m", "waypoint_tolerance"];
+/// The post-processing options every planner takes ([`PostOptions`]).
+pub const PARAMS: &[ParamSpec] = &[
+    ParamSpec {
+        name: "shortcut",
+        aliases: &[],
+        kind: ParamKind::Flag { default: false },
+        unit: "",
+        doc: "line-of-sight shortcut and continuous tightening of the path, every segment verified",
+    },
+    ParamSpec {
+        name: "smooth",
+        aliases: &[],
+        kind: ParamKind::Flag { default: false },
+        unit: "",
+        doc: "curvature-continuous B-spline smoothing, kept only when verified",
+    },
+    ParamSpec {
+        name: "smooth_corner_m",
+        aliases: &[],
+        kind: ParamKind::number(2.0, Range::POSITIVE),
+        unit: "m",
+        doc: "start distance of the spline's corner control points from each corner (halved until verified)",
+    },
+    ParamSpec {
+        name: "waypoint_tolerance_m",
+        aliases: &["waypoint_tolerance"],
+        kind: ParamKind::number(DEFAULT_WAYPOINT_TOLERANCE_M, Range::NON_NEGATIVE),
+        unit: "m",
+        doc: "how far the waypoints may leave the planned path (0 keeps every vertex but collinear ones)",
+    },
+];
 
 /// Splits the post-processing options off the planner parameters.
 pub fn split_options(cfg: &PlannerConfig) -> Result<(PlannerConfig, PostOptions)> {
-    let mine: Params =
-        cfg.params.iter().filter(|(k, _)| NAMES.contains(&k.as_str())).map(|(k, v)| (k.clone(), v.clone())).collect();
+    let mine = select(&cfg.params, PARAMS);
     let mut r = ParamReader::new(&mine);
     let opts = PostOptions {
-        shortcut: r.boolean("shortcut", false)?,
-        smooth: r.boolean("smooth", false)?,
-        smooth_corner_m: r.positive("smooth_corner_m", 2.0)?,
-        waypoint_tolerance: r.float("waypoint_tolerance", DEFAULT_WAYPOINT_TOLERANCE_M)?,
+        shortcut: r.flag(&PARAMS[0])?,
+        smooth: r.flag(&PARAMS[1])?,
+        smooth_corner_m: r.number(&PARAMS[2])?,
+        waypoint_tolerance: r.number(&PARAMS[3])?,
     };
-    if opts.waypoint_tolerance.is_nan() || opts.waypoint_tolerance < 0.0 {
-        return Err(crate::error::Error::param("waypoint_tolerance", opts.waypoint_tolerance, "must be >= 0 (metres)"));
-    }
     r.finish()?;
     let mut rest = cfg.clone();
-    rest.params.retain(|k, _| !NAMES.contains(&k.as_str()));
+    rest.params.retain(|k, _| !declares(PARAMS, k));
     Ok((rest, opts))
 }
 
@@ -91,7 +118,7 @@ pub fn with_entry_leg(
     let approach: P3 = [goal[0] - len * v[0], goal[1] - len * v[1], goal[2]];
     let infeasible = |reason: String| {
         let mut p = Plan::new("", scn.world.dim, Status::Infeasible);
-        let mut e = Event::new(0, "infeasible");
+        let mut e = Event::new(0, EventKind::Infeasible);
         e.detail = Some(reason);
         e.position = Some(approach);
         p.events.push(e);
@@ -219,7 +246,7 @@ pub fn finish_within(scn: &Scenario, mut plan: Plan, opts: &PostOptions, deadlin
                     plan.path.points = curve;
                 }
                 other => {
-                    let mut e = Event::new(plan.stats.steps, "smoothing_rejected");
+                    let mut e = Event::new(plan.stats.steps, EventKind::SmoothingRejected);
                     e.detail = Some(
                         if cut.get() {
                             "deadline_s passed while verifying the spline"
@@ -299,7 +326,7 @@ pub fn finish_within(scn: &Scenario, mut plan: Plan, opts: &PostOptions, deadlin
         skipped.push("the path's clearance (stats.min_clearance_m is null)");
     }
     if !skipped.is_empty() {
-        let mut e = Event::new(plan.stats.steps, "post_skipped");
+        let mut e = Event::new(plan.stats.steps, EventKind::PostSkipped);
         e.detail = Some(format!("deadline_s passed: {} skipped", skipped.join("; ")));
         plan.events.push(e);
     }
@@ -312,7 +339,7 @@ fn unverified(plan: &mut Plan, stage: &str) {
     if !matches!(plan.status, Status::Exact | Status::Approximate) {
         return;
     }
-    let mut e = Event::new(plan.stats.steps, "timeout");
+    let mut e = Event::new(plan.stats.steps, EventKind::Timeout);
     e.detail = Some(format!(
         "deadline_s passed while {stage}: the {} path found is not verified, so it is returned as a partial path",
         plan.status.as_str()
@@ -341,7 +368,7 @@ fn verify(scn: &Scenario, obs: &ObstacleSet, plan: &mut Plan, deadline: &Deadlin
             ticker.tick(stage)?;
             if !obs.segment_clear(w[0], w[1]) {
                 let c = obs.segment_min_clearance(w[0], w[1]);
-                let mut e = Event::new(plan.stats.steps, "collision");
+                let mut e = Event::new(plan.stats.steps, EventKind::Collision);
                 e.position = Some(w[0]);
                 e.detail = Some(format!(
                     "{what} segment {i} ({} -> {}) enters an obstacle inflated by {} m (clearance {c:.6} m)",
@@ -363,7 +390,7 @@ fn verify(scn: &Scenario, obs: &ObstacleSet, plan: &mut Plan, deadline: &Deadlin
                 .map(|i| (i, "segment", "leaves the altitude band (terrain + h_min, h_max)"))
         });
         if let Some((i, kind, why)) = bad {
-            let mut e = Event::new(plan.stats.steps, "constraint_violated");
+            let mut e = Event::new(plan.stats.steps, EventKind::ConstraintViolated);
             e.position = Some(pts[i]);
             let end = pts.get(i + 1).filter(|_| kind == "segment").map(|&q| format!(" -> {}", show(q)));
             e.detail = Some(format!("{what} {kind} {i} ({}{}) {why}", show(pts[i]), end.unwrap_or_default()));
