@@ -39,8 +39,19 @@ _KEYS = {
     ),
     "cost": ("w_threat", "w_fuel", "fuel_per_m", "fuel_per_m_climb", "fuel_per_m_descent"),
     "planner": ("name", "max_steps", "max_expansions", "deadline_s", "max_memory_mb", "params"),
-    "obstacle": ("kind", "center", "radius", "height", "min", "max", "vertices"),
-    "threat": ("kind", "center", "radius", "intensity", "r50", "band"),
+    "obstacle": (
+        "kind",
+        "center",
+        "radius",
+        "height",
+        "min",
+        "max",
+        "vertices",
+        "holes",
+        "floor",
+        "ceiling",
+    ),
+    "threat": ("kind", "center", "radius", "intensity", "r50", "band", "masking", "mast_height"),
 }
 
 
@@ -125,6 +136,9 @@ def _plain_file_dict(resolved: Mapping[str, Any]) -> dict[str, Any]:
     origin = resolved.get("geo_origin")
     if origin is not None:
         out["geo"] = {"origin": list(origin)}
+        for key, name in (("geo_datum", "datum"), ("geo_geoid_height_m", "geoid_height_m")):
+            if resolved.get(key) is not None:
+                out["geo"][name] = resolved[key]
     return out
 
 

@@ -190,9 +190,20 @@ impl Scenario {
         };
         planner.validate()?;
 
+        let (mut geo_datum, mut geo_geoid_height_m) = (None, None);
         let geo_origin = match raw.geo {
             None => None,
             Some(g) => {
+                if let Some(d) = &g.datum {
+                    if d != "amsl" && d != "ellipsoid" {
+                        return Err(Error::invalid("geo.datum", d, "must be \"amsl\" or \"ellipsoid\""));
+                    }
+                }
+                if let Some(n) = g.geoid_height_m {
+                    check_finite("geo.geoid_height_m", n)?;
+                }
+                geo_datum = g.datum.clone();
+                geo_geoid_height_m = g.geoid_height_m;
                 let o = vec_dim("geo.origin", &g.origin, 3)?;
                 if !(-90.0..=90.0).contains(&o[0]) {
                     return Err(Error::invalid("geo.origin[0]", o[0], "latitude must be in [-90, 90]"));
@@ -215,6 +226,8 @@ impl Scenario {
             constraints: raw.constraints,
             planner,
             geo_origin,
+            geo_datum,
+            geo_geoid_height_m,
             random: rw.random,
             fixed_obstacles,
         };
@@ -250,6 +263,15 @@ fn parse_obstacle(o: &RawObstacle, f: &str, dim: usize, bounds: &[[f64; 2]; 3]) 
         Ok(())
     };
     let ground = if dim == 3 { bounds[2][0] } else { 0.0 };
+    if o.kind != "slab" {
+        unused(&[("holes", o.holes.is_some()), ("floor", o.floor.is_some()), ("ceiling", o.ceiling.is_some())])?;
+    }
+    let ring = |field: &str, vs: &[Vec<f64>]| -> Result<Vec<[f64; 2]>> {
+        if vs.len() < 3 {
+            return Err(Error::invalid(field, vs, "a ring needs at least 3 vertices"));
+        }
+        vs.iter().enumerate().map(|(j, v)| vec_dim(&format!("{field}[{j}]"), v, 2).map(|p| [p[0], p[1]])).collect()
+    };
     let shape = match o.kind.as_str() {
         "circle" | "sphere" | "hemisphere" => {
             unused(&[
@@ -343,11 +365,36 @@ fn parse_obstacle(o: &RawObstacle, f: &str, dim: usize, bounds: &[[f64; 2]; 3]) 
             };
             Shape::Polygon { vertices: out, height }
         }
+        "slab" => {
+            unused(&[
+                ("center", o.center.is_some()),
+                ("radius", o.radius.is_some()),
+                ("min", o.min.is_some()),
+                ("max", o.max.is_some()),
+                ("height", o.height.is_some()),
+            ])?;
+            let vs = o
+                .vertices
+                .as_ref()
+                .ok_or_else(|| Error::invalid(format!("{f}.vertices"), "missing", "a slab needs vertices"))?;
+            let vertices = ring(&format!("{f}.vertices"), vs)?;
+            let mut holes = Vec::new();
+            for (h, hs) in o.holes.iter().flatten().enumerate() {
+                holes.push(ring(&format!("{f}.holes[{h}]"), hs)?);
+            }
+            // Omitted: from the world's floor, up to its top (2D: the footprint alone).
+            let (z0, z1) = if dim == 3 { (bounds[2][0], bounds[2][1]) } else { (0.0, 1.0) };
+            let floor = o.floor.unwrap_or(z0);
+            let ceiling = o.ceiling.unwrap_or(z1);
+            check_finite(&format!("{f}.floor"), floor)?;
+            check_finite(&format!("{f}.ceiling"), ceiling)?;
+            Shape::Slab { vertices, holes, floor, ceiling }
+        }
         other => {
             return Err(Error::invalid(
                 format!("{f}.kind"),
                 other,
-                "must be one of circle, sphere, hemisphere, cylinder, box, polygon",
+                "must be one of circle, sphere, hemisphere, cylinder, box, polygon, slab",
             ));
         }
     };
@@ -401,6 +448,15 @@ fn parse_threat(t: &RawThreat, f: &str, dim: usize) -> Result<Threat> {
     }
     if let Some(v) = t.band {
         th.band = check_positive(&format!("{f}.band"), v)?;
+    }
+    if t.masking {
+        if dim != 3 {
+            return Err(Error::invalid(format!("{f}.masking"), true, "masking by the terrain needs a 3D world"));
+        }
+        let mast_height = check_non_negative(&format!("{f}.mast_height"), t.mast_height.unwrap_or(10.0))?;
+        th.mask = Some(crate::threat::Mask { masking: true, mast_height });
+    } else if let Some(v) = t.mast_height {
+        return Err(Error::invalid(format!("{f}.mast_height"), v, "is used only with masking = true"));
     }
     Ok(th)
 }

@@ -49,6 +49,12 @@ pub struct Scenario {
     pub planner: PlannerConfig,
     /// `[lat, lon, alt]` of the local origin.
     pub geo_origin: Option<[f64; 3]>,
+    /// What the origin's altitude means (`[geo] datum`): `"amsl"` (the default) or
+    /// `"ellipsoid"` (WGS 84); the exports convert to each format's own datum.
+    pub geo_datum: Option<String>,
+    /// `[geo] geoid_height_m`: the geoid's height above the ellipsoid near the origin
+    /// (ellipsoid height minus AMSL), the constant the exports use without a geoid model.
+    pub geo_geoid_height_m: Option<f64>,
     /// The generator, kept so studies can re-seed the same scenario.
     pub random: Option<RandomSpec>,
     /// How many obstacles are the file's own (the rest come from the generator).

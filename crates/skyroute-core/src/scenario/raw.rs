@@ -57,6 +57,9 @@ pub(super) struct RawObstacle {
     pub(super) min: Option<Vec<f64>>,
     pub(super) max: Option<Vec<f64>>,
     pub(super) vertices: Option<Vec<Vec<f64>>>,
+    pub(super) holes: Option<Vec<Vec<Vec<f64>>>>,
+    pub(super) floor: Option<f64>,
+    pub(super) ceiling: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -69,6 +72,9 @@ pub(super) struct RawThreat {
     pub(super) intensity: f64,
     pub(super) r50: Option<f64>,
     pub(super) band: Option<f64>,
+    #[serde(default)]
+    pub(super) masking: bool,
+    pub(super) mast_height: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -81,6 +87,8 @@ pub(super) struct RawMap {
 #[serde(deny_unknown_fields)]
 pub(super) struct RawGeo {
     pub(super) origin: Vec<f64>,
+    pub(super) datum: Option<String>,
+    pub(super) geoid_height_m: Option<f64>,
 }
 
 /// The `[uav]` table; every key defaults to [`Uav::default`].

@@ -38,6 +38,7 @@ pub fn ray_hit(shape: &Shape, o: P3, d: P3, t_max: f64) -> Option<f64> {
         }
         Shape::Box { min, max } => aabox(o, d, *min, *max),
         Shape::Polygon { vertices, height } => prism(o, d, vertices, *height),
+        Shape::Slab { vertices, holes, floor, ceiling } => slab(o, d, vertices, holes, *floor, *ceiling),
     }?;
     (t <= t_max).then_some(t.max(0.0))
 }
@@ -176,6 +177,44 @@ fn prism(o: P3, d: P3, v: &[[f64; 2]], height: Option<f64>) -> Option<f64> {
     best
 }
 
+/// The slab: the outline less its holes, between `floor` and `ceiling`. From outside,
+/// the first point of its surface along the ray: a side wall (an edge of any ring,
+/// within the band) or the floor or ceiling face (inside the outline, outside the holes).
+fn slab(o: P3, d: P3, v: &[[f64; 2]], holes: &[Vec<[f64; 2]>], floor: f64, ceiling: f64) -> Option<f64> {
+    let inside = |x: f64, y: f64| in_polygon(v, x, y) && !holes.iter().any(|h| in_polygon(h, x, y));
+    if o[2] >= floor && o[2] <= ceiling && inside(o[0], o[1]) {
+        return Some(0.0);
+    }
+    let mut best: Option<f64> = None;
+    for ring in std::iter::once(v).chain(holes.iter().map(|h| h.as_slice())) {
+        let n = ring.len();
+        for i in 0..n {
+            let (a, b) = (ring[i], ring[(i + 1) % n]);
+            let e = [b[0] - a[0], b[1] - a[1]];
+            let den = d[0] * e[1] - d[1] * e[0];
+            if den.abs() < 1e-15 {
+                continue;
+            }
+            let w = [a[0] - o[0], a[1] - o[1]];
+            let t = (w[0] * e[1] - w[1] * e[0]) / den;
+            let s = (w[0] * d[1] - w[1] * d[0]) / den;
+            let z = o[2] + t * d[2];
+            if t >= 0.0 && (0.0..=1.0).contains(&s) && z >= floor && z <= ceiling {
+                best = min_opt(best, Some(t));
+            }
+        }
+    }
+    if d[2] != 0.0 {
+        for z in [floor, ceiling] {
+            let t = (z - o[2]) / d[2];
+            if t >= 0.0 && inside(o[0] + t * d[0], o[1] + t * d[1]) {
+                best = min_opt(best, Some(t));
+            }
+        }
+    }
+    best
+}
+
 /// Renders a `width` x `height` depth image (row-major, metres along the optical axis)
 /// of `shapes` seen from `pose` into `out`; a pixel with nothing within `max_range`
 /// along its ray reads `+inf` (no return).
@@ -233,6 +272,12 @@ mod tests {
             Shape::Cylinder { center: [-10.0, 0.0, 1.0], radius: 2.0, height: 5.0 },
             Shape::Box { min: [-4.0, -12.0, 0.0], max: [4.0, -9.0, 6.0] },
             Shape::Polygon { vertices: vec![[5.0, -5.0], [9.0, -6.0], [8.0, -2.0], [7.0, -4.0]], height: Some(4.0) },
+            Shape::Slab {
+                vertices: vec![[-9.0, 5.0], [-3.0, 5.0], [-3.0, 11.0], [-6.0, 8.0], [-9.0, 11.0]],
+                holes: vec![vec![[-8.0, 6.0], [-6.0, 6.0], [-7.0, 7.5]]],
+                floor: 2.0,
+                ceiling: 4.5,
+            },
         ];
         let mut rng = 7u64;
         let mut r = || {
