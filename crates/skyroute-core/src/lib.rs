@@ -22,6 +22,7 @@
 #![deny(missing_docs)]
 
 pub mod constraints;
+pub mod city;
 pub mod cost;
 pub mod cost_edges;
 pub mod error;
@@ -40,6 +41,7 @@ pub mod resolved;
 #[allow(missing_docs)]
 pub mod scenario;
 pub mod search;
+pub mod shape_grid;
 // Being reworked on the `exact` branch (validity module): documented after that merge.
 #[allow(missing_docs)]
 pub mod sensing;

@@ -96,6 +96,44 @@ pub const CORNER_CUTTING: ParamSpec = ParamSpec {
 /// `hybrid`.
 pub const GRID_SEARCH_PARAMS: [ParamSpec; 2] = [HEURISTIC_WEIGHT, CORNER_CUTTING];
 
+/// `grid`: the lattice a grid search (`astar`, `theta_star`, the `hybrid`'s escapes) runs
+/// on, by name: the dense grid rasterised over the whole world, the sparse lattice
+/// evaluated on demand (`planners::sparse_lattice`), or the choice by the world's size.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GridChoice {
+    /// `"dense"`: the world rasterised at `world.resolution` before the search.
+    Dense,
+    /// `"sparse"`: lattice nodes evaluated and stored only when the search reaches them.
+    Sparse,
+    /// `"auto"` (the default): sparse on a large analytic world, else dense.
+    #[default]
+    Auto,
+}
+
+/// The names [`GridChoice`] reads, in its order.
+pub const GRID_CHOICES: [&str; 3] = ["dense", "sparse", "auto"];
+
+impl GridChoice {
+    /// Reads `grid` from `r` (default `"auto"`); any other word is an error naming
+    /// `planner.params.grid`.
+    ///
+    /// ```
+    /// use skyroute_core::params::{GridChoice, ParamReader, ParamValue, Params};
+    /// let mut p = Params::new();
+    /// assert_eq!(GridChoice::read(&mut ParamReader::new(&p)).unwrap(), GridChoice::Auto);
+    /// p.insert("grid".into(), ParamValue::Str("octree".into()));
+    /// let e = GridChoice::read(&mut ParamReader::new(&p)).unwrap_err();
+    /// assert_eq!(e.to_string(), "planner.params.grid = \"octree\": must be one of dense, sparse, auto");
+    /// ```
+    pub fn read(r: &mut ParamReader) -> Result<Self> {
+        Ok(match r.choice("grid", "auto", &GRID_CHOICES)?.as_str() {
+            "dense" => GridChoice::Dense,
+            "sparse" => GridChoice::Sparse,
+            _ => GridChoice::Auto,
+        })
+    }
+}
+
 /// Reads typed parameters from a [`Params`] map, remembering which were used.
 pub struct ParamReader<'a> {
     params: &'a Params,

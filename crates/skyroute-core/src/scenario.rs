@@ -272,15 +272,26 @@ impl PlannerConfig {
 pub struct RandomSpec {
     pub seed: u64,
     pub count: usize,
-    /// circle | sphere | hemisphere | cylinder
+    /// circle | sphere | hemisphere | cylinder | city ([`crate::city`])
     pub kind: String,
-    /// `[min, max]` radius, uniform.
+    /// `[min, max]` radius, uniform (not used by `city`).
+    #[serde(default)]
     pub radius: [f64; 2],
     /// No obstacle surface within this distance of the start or the goal.
     #[serde(default)]
     pub keep_clear: f64,
-    /// `[min, max]` height of cylinders (default: the world's height).
+    /// `[min, max]` height of cylinders (default: the world's height), of a city's
+    /// buildings above the ground (default `[10, 120]`).
     pub height: Option<[f64; 2]>,
+    /// city: `[min, max]` footprint edge, metres (default `[10, 40]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub footprint: Option<[f64; 2]>,
+    /// city: `"scattered"` (default) or `"grid"` (a street grid).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub layout: Option<String>,
+    /// city: street width of the grid layout, metres (default 12).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub street_m: Option<f64>,
 }
 
 /// A validated scenario: the world plus the problem.
@@ -669,11 +680,31 @@ impl Scenario {
         let dim = self.world.dim;
         let b = self.world.bounds;
         let f = "world.random";
+        if spec.kind == "city" {
+            let layout = match spec.layout.as_deref().unwrap_or("scattered") {
+                "scattered" => crate::city::Layout::Scattered,
+                "grid" => crate::city::Layout::Grid,
+                other => return Err(Error::invalid(format!("{f}.layout"), other, "must be scattered or grid")),
+            };
+            let city = crate::city::CitySpec {
+                seed: spec.seed,
+                count: spec.count,
+                footprint: spec.footprint.unwrap_or([10.0, 40.0]),
+                height: spec.height.unwrap_or([10.0, 120.0]),
+                layout,
+                street_m: spec.street_m.unwrap_or(12.0),
+            };
+            let clear = spec.keep_clear + self.uav.inflation();
+            let keep = [(self.start, clear), (self.goal, clear)];
+            let b = self.world.bounds;
+            self.world.obstacles.extend(crate::city::city(&city, b, dim, self.world.terrain.as_ref(), &keep)?);
+            return Ok(());
+        }
         if !["circle", "sphere", "hemisphere", "cylinder"].contains(&spec.kind.as_str()) {
             return Err(Error::invalid(
                 format!("{f}.kind"),
                 &spec.kind,
-                "must be circle, sphere, hemisphere or cylinder",
+                "must be circle, sphere, hemisphere, cylinder or city",
             ));
         }
         check_positive(&format!("{f}.radius[0]"), spec.radius[0])?;

@@ -18,6 +18,7 @@
 //! | `heuristic_weight` | 1.0 | `f = g + w h`, `w >= 1`; above 1 trades optimality for speed |
 //! | `corner_cutting` | false | allow a diagonal move past a blocked corner (MovingAI: false) |
 //! | `allow_diagonal` | true | false: axis moves only (4- / 6-connected) |
+//! | `grid` | `"auto"` | `"dense"`: rasterise the world first; `"sparse"`: evaluate lattice nodes on demand ([`super::sparse_lattice`]); `"auto"`: sparse above [`super::gridplan::AUTO_SPARSE_NODES`] nodes |
 //!
 //! Budgets: `planner.max_expansions` and `planner.deadline_s` end the search with status
 //! `timeout` and the partial path to the expanded node nearest the goal. No path at this
@@ -43,11 +44,12 @@
 //! ```
 
 use super::apf::ObstacleSet;
-use super::gridplan::{block_outside_band_until, connect_node, grid_inflation, planning_grid_within};
+use super::gridplan::{block_outside_band_until, connect_node, grid_inflation, planning_grid_within, use_sparse};
+use super::sparse_lattice::{self, SparseOptions};
 use crate::cost_edges::MissionCost;
 use crate::error::Result;
 use crate::geom::{polyline_length, P3};
-use crate::params::{ParamReader, CORNER_CUTTING, HEURISTIC_WEIGHT};
+use crate::params::{GridChoice, ParamReader, CORNER_CUTTING, HEURISTIC_WEIGHT};
 use crate::plan::{Event, EventKind, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
 use crate::search::{GridMap, GridSearch, GridSearchOptions, SearchStatus};
@@ -62,11 +64,14 @@ pub struct AstarParams {
     pub corner_cutting: bool,
     /// Allow diagonal moves (default true).
     pub allow_diagonal: bool,
+    /// The dense grid, the sparse lattice, or the choice by the world's size (default
+    /// auto).
+    pub grid: GridChoice,
 }
 
 impl Default for AstarParams {
     fn default() -> Self {
-        AstarParams { heuristic_weight: 1.0, corner_cutting: false, allow_diagonal: true }
+        AstarParams { heuristic_weight: 1.0, corner_cutting: false, allow_diagonal: true, grid: GridChoice::Auto }
     }
 }
 
@@ -78,8 +83,9 @@ impl AstarParams {
         let heuristic_weight = r.declared_float(&HEURISTIC_WEIGHT)?;
         let corner_cutting = r.declared_bool(&CORNER_CUTTING)?;
         let allow_diagonal = r.boolean("allow_diagonal", d.allow_diagonal)?;
+        let grid = GridChoice::read(&mut r)?;
         r.finish()?;
-        Ok(AstarParams { heuristic_weight, corner_cutting, allow_diagonal })
+        Ok(AstarParams { heuristic_weight, corner_cutting, allow_diagonal, grid })
     }
 }
 
@@ -92,6 +98,10 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
 /// included; the memory budget the grid.
 pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Result<Plan, Stop> {
     let params = AstarParams::from_config(cfg)?;
+    if use_sparse(scn, params.grid)? {
+        let opts = SparseOptions { corner_cutting: params.corner_cutting, allow_diagonal: params.allow_diagonal };
+        return sparse_lattice::plan_within("astar", scn, cfg, limits, false, params.heuristic_weight, opts);
+    }
     let deadline = limits.deadline;
     let inflation = scn.uav.inflation();
     let grid_inflation = grid_inflation(&scn.world, inflation, params.corner_cutting);

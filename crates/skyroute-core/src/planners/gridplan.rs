@@ -140,3 +140,48 @@ pub fn planning_grid_within(world: &crate::world::World, inflation: f64, limits:
         _ => Grid::rasterise_within(world, inflation, limits),
     }
 }
+
+/// The dense node count above which `grid = "auto"` plans on the sparse lattice: 2^22
+/// (4.2 million nodes, about 160 MB of dense `theta_star` grids). Below it the dense
+/// grid is built in milliseconds and searched without hashing; above it building the
+/// grid dominates a plan whose search touches a small part of it (`docs/scale.md`).
+pub const AUTO_SPARSE_NODES: u128 = 1 << 22;
+
+/// True when a grid search of `scn` with `choice` runs on the sparse lattice
+/// (`planners::sparse_lattice`): `"sparse"`, or `"auto"` on an analytic world (no voxel
+/// map) whose dense lattice has more than [`AUTO_SPARSE_NODES`] nodes. Errors:
+/// `"sparse"` on a world with a voxel map (its cells are the world: there is nothing to
+/// evaluate lazily).
+pub fn use_sparse(scn: &Scenario, choice: crate::params::GridChoice) -> crate::error::Result<bool> {
+    use crate::params::GridChoice;
+    let w = &scn.world;
+    match choice {
+        GridChoice::Dense => Ok(false),
+        GridChoice::Sparse if w.map.is_some() => Err(crate::error::Error::param(
+            "grid",
+            "sparse",
+            "needs an analytic world (this one has a voxel map: use dense or auto)",
+        )),
+        GridChoice::Sparse => Ok(true),
+        GridChoice::Auto => {
+            if w.map.is_some() {
+                return Ok(false);
+            }
+            let mut n = 1u128;
+            for k in 0..w.dim {
+                n *= (((w.bounds[k][1] - w.bounds[k][0]) / w.resolution + 1e-9).floor() as u128).saturating_add(1);
+            }
+            Ok(n > AUTO_SPARSE_NODES)
+        }
+    }
+}
+
+/// [`use_sparse`] with the `grid` parameter of `cfg` (read alone: the planner reads and
+/// checks the rest). Planners without a grid search never use the sparse lattice.
+pub fn config_uses_sparse(scn: &Scenario, cfg: &crate::scenario::PlannerConfig) -> crate::error::Result<bool> {
+    if !["astar", "theta_star"].contains(&cfg.name.as_str()) {
+        return Ok(false);
+    }
+    let choice = crate::params::GridChoice::read(&mut crate::params::ParamReader::new(&cfg.params))?;
+    use_sparse(scn, choice)
+}

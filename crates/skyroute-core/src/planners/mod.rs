@@ -33,6 +33,7 @@ pub mod gridplan;
 #[allow(missing_docs)] // reworked on the `exact` branch; documented after that merge
 pub mod hybrid;
 pub mod post;
+pub mod sparse_lattice;
 pub mod theta_star;
 
 /// The planner names a scenario, `skyroute.plan(..., planner=...)` and the CLI accept.
@@ -71,7 +72,10 @@ pub fn plan_timed(scn: &Scenario, cfg: &PlannerConfig, stages: Option<&mut Stage
     let limits = cfg.limits()?;
     scn.validate_obstacles()?;
     scn.validate_endpoints()?;
-    check_memory(scn, &cfg.name, &limits.memory)?;
+    // The sparse lattice holds only the nodes a search touches (its budget caps them).
+    if !gridplan::config_uses_sparse(scn, cfg)? {
+        check_memory(scn, &cfg.name, &limits.memory)?;
+    }
     let t0 = Instant::now();
     let (cfg, opts) = post::split_options(cfg)?;
     let plan = post::with_entry_leg(scn, &opts, |s| run_within(s, &cfg, &limits))?;

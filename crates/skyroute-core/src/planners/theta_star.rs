@@ -26,7 +26,9 @@
 //! expanded neighbour whose link is visible, priced by the link's own cost (climbing
 //! costs more than descending).
 //!
-//! Parameters: `heuristic_weight` (default 1), `exact_links` (default true). Budgets:
+//! Parameters: `heuristic_weight` (default 1), `exact_links` (default true), `grid`
+//! (default `"auto"`: the dense grid on small worlds, the sparse lattice of
+//! [`super::sparse_lattice`] on large ones; `"dense"` or `"sparse"` force one). Budgets:
 //! `planner.max_expansions`, `planner.deadline_s`.
 //!
 //! ```
@@ -48,12 +50,13 @@
 use super::apf::ObstacleSet;
 #[cfg(test)]
 use super::gridplan::certified_inflation;
-use super::gridplan::{block_outside_band_until, connect_node, grid_inflation, planning_grid_within};
+use super::gridplan::{block_outside_band_until, connect_node, grid_inflation, planning_grid_within, use_sparse};
+use super::sparse_lattice::{self, SparseOptions};
 use crate::cost::CostModel;
 use crate::error::Result;
 use crate::geom::{dist, polyline_length, P3};
 use crate::grid::Grid;
-use crate::params::{ParamReader, HEURISTIC_WEIGHT};
+use crate::params::{GridChoice, ParamReader, HEURISTIC_WEIGHT};
 use crate::plan::{Event, EventKind, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
 use crate::search::{AStar, Graph, Lattice, SearchLimits, SearchStatus};
@@ -503,7 +506,12 @@ pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Resu
     let mut r = ParamReader::new(&cfg.params);
     let heuristic_weight = r.declared_float(&HEURISTIC_WEIGHT)?;
     let exact_links = r.boolean("exact_links", true)?;
+    let grid_choice = GridChoice::read(&mut r)?;
     r.finish()?;
+    if use_sparse(scn, grid_choice)? {
+        let opts = SparseOptions { corner_cutting: false, allow_diagonal: true };
+        return sparse_lattice::plan_within("theta_star", scn, cfg, limits, true, heuristic_weight, opts);
+    }
     let deadline = limits.deadline;
     let inflation = scn.uav.inflation();
     let gi = grid_inflation(&scn.world, inflation, false);

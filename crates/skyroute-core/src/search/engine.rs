@@ -167,6 +167,16 @@ impl MinHeap {
     }
 }
 
+/// Grows the per-node buffers of a lazy graph ([`Graph::GROWS`]) to at least `n` nodes,
+/// doubling, the new nodes untouched.
+#[cold]
+fn grow(stamp: &mut Vec<u32>, g: &mut Vec<f64>, parent: &mut Vec<u32>, n: usize) {
+    let m = n.max(2 * stamp.len()).max(1024);
+    stamp.resize(m, 0);
+    g.resize(m, 0.0);
+    parent.resize(m, NO_PARENT);
+}
+
 #[inline]
 fn entry_parts(e: u128) -> (f64, u32) {
     (f64::from_bits((e >> 64) as u64), e as u32)
@@ -292,7 +302,9 @@ impl AStar {
                 if p != NO_PARENT && !graph.visible(p, node) {
                     // The assumed link is blocked: take the best expanded neighbour whose
                     // link is visible.
-                    match best_visible_link(graph, node, |nb| (stamp[nb as usize] == closed).then(|| gs[nb as usize])) {
+                    match best_visible_link(graph, node, |nb| {
+                        (stamp.get(nb as usize) == Some(&closed)).then(|| gs[nb as usize])
+                    }) {
                         Some((g, nb)) => {
                             gs[node as usize] = g;
                             parent[node as usize] = nb;
@@ -331,6 +343,9 @@ impl AStar {
             let from_parent = if G::USES_PARENT { parent[node as usize] } else { NO_PARENT };
             graph.successors_from(node, from_parent, |succ, c| {
                 let i = succ as usize;
+                if G::GROWS && i >= stamp.len() {
+                    grow(stamp, gs, parent, i + 1);
+                }
                 let st = stamp[i];
                 if st == closed {
                     return;

@@ -35,6 +35,12 @@ pub trait Graph {
     /// expansion. `false` (the default) compiles all of it away.
     const ANY_ANGLE: bool = false;
 
+    /// `true` for a lazy graph whose node ids appear as the search goes (a sparse lattice
+    /// interns a node on first sight, ids counting up from 0): `num_nodes` is then the
+    /// count so far, and the engine grows its buffers when a successor's id is beyond
+    /// them. `false` (the default) compiles the check away.
+    const GROWS: bool = false;
+
     /// The cost of the straight link `from -> to` (called only when `ANY_ANGLE`).
     fn direct_cost(&self, _from: u32, _to: u32) -> f64 {
         f64::INFINITY

@@ -20,6 +20,7 @@ pub mod grid_astar;
 pub mod jps;
 pub mod lattice;
 mod links;
+pub mod sparse;
 
 pub use algorithm::GridAlgorithm;
 pub use engine::{AStar, SearchLimits, SearchResult, SearchStatus};
