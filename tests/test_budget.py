@@ -91,15 +91,19 @@ def test_the_issue_world_is_a_memory_error_quickly() -> None:
     scn = skyroute.loads_scenario(BIG_3D)
     t = time.perf_counter()
     for planner in ("astar", "theta_star", "hybrid"):
+        # The dense grid (auto plans a world this large on the sparse lattice).
+        grid = {} if planner == "hybrid" else {"grid": "dense"}
         with pytest.raises(skyroute.MemoryBudgetError) as e:
-            skyroute.plan(scn, planner, max_memory_mb=2000)
+            skyroute.plan(scn, planner, max_memory_mb=2000, **grid)
         assert e.value.field == "world.resolution"
         assert "296740963 nodes" in str(e.value)
     assert time.perf_counter() - t < 2.0
     with pytest.raises(skyroute.InvalidValueError) as bad:
         skyroute.plan(scn, "astar", max_memory_mb=-1)
     assert "max_memory_mb" in str(bad.value)
-    in_file = skyroute.loads_scenario(BIG_3D + '\n[planner]\nname = "astar"\nmax_memory_mb = 100\n')
+    in_file = skyroute.loads_scenario(
+        BIG_3D + '\n[planner]\nname = "astar"\nmax_memory_mb = 100\nparams = { grid = "dense" }\n'
+    )
     with pytest.raises(skyroute.MemoryBudgetError):
         skyroute.plan(in_file)
 
@@ -219,8 +223,10 @@ NASTY = textwrap.dedent(
         lambda: skyroute.astar(big, (0, 0), (1, 1)),
         lambda: skyroute.astar(np.zeros((4, 4), bool), None, (1, 1)),
         lambda: skyroute.astar(np.zeros((4, 4), bool), (2**70, 0), (1, 1)),
-        lambda: skyroute.plan(skyroute.loads_scenario(BIG), "astar", max_memory_mb=4000),
-        lambda: skyroute.plan(skyroute.loads_scenario(BIG), "theta_star", max_memory_mb=4000),
+        lambda: skyroute.plan(skyroute.loads_scenario(BIG), "astar", max_memory_mb=4000, grid="dense"),
+        lambda: skyroute.plan(
+            skyroute.loads_scenario(BIG), "theta_star", max_memory_mb=4000, grid="dense"
+        ),
         lambda: skyroute.loads_scenario('name = 1979-05-27T07:32:00Z\\n' + SMALL),
         lambda: skyroute.loads_scenario(deep + SMALL),
         lambda: skyroute.loads_scenario(SMALL.replace("[mission]", random_kind)),

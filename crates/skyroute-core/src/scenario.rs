@@ -483,11 +483,13 @@ impl Scenario {
         let resolution = check_positive("world.resolution", rw.resolution.unwrap_or(1.0))?;
         let mut world = World::empty(dim, bounds, resolution);
         let cells: f64 = (0..dim).map(|k| ((bounds[k][1] - bounds[k][0]) / resolution).floor() + 1.0).product();
-        if cells > 2.0e9 {
+        // The sparse lattice (`planners::sparse_lattice`) allows far more nodes than a
+        // dense grid (which `Grid::lattice` still limits to 2e9).
+        if cells > 1.0e15 {
             return Err(Error::invalid(
                 "world.resolution",
                 resolution,
-                format!("gives {cells:.0} grid cells (at most 2e9)"),
+                format!("gives {cells:.0} lattice nodes (at most 1e15)"),
             ));
         }
 

@@ -122,16 +122,31 @@ fn sparse_results_are_exact_by_dense_sampling() {
 fn sparse_agrees_with_dense() {
     for seed in [4, 5] {
         let scn = city(200.0, 60, seed, "scattered", false);
-        let (d, s) = (run(&scn, "astar", "dense", &[]), run(&scn, "astar", "sparse", &[]));
+        let w1 = [("heuristic_weight", ParamValue::Float(1.0))];
+        let (d, s) = (run(&scn, "astar", "dense", &[]), run(&scn, "astar", "sparse", &w1));
         assert_eq!((d.status, s.status), (Status::Exact, Status::Exact));
         // The same lattice, nodes and edges: the optimal cost is the same.
         let (cd, cs) = (d.cost.objective, s.cost.objective);
         assert!((cd - cs).abs() <= 1e-6 * cd, "seed {seed}: astar dense {cd} sparse {cs}");
-        let (d, s) = (run(&scn, "theta_star", "dense", &[]), run(&scn, "theta_star", "sparse", &[]));
+        let (d, s) = (run(&scn, "theta_star", "dense", &[]), run(&scn, "theta_star", "sparse", &w1));
         assert_eq!((d.status, s.status), (Status::Exact, Status::Exact));
         // The same nodes with exact links: as short as the dense Theta* (within 0.5 %).
         assert!(s.length <= d.length * 1.005, "seed {seed}: theta dense {} sparse {}", d.length, s.length);
         assert!(s.length >= d.length * 0.98, "seed {seed}: theta dense {} sparse {}", d.length, s.length);
+    }
+}
+
+#[test]
+fn the_default_sparse_weight_stays_within_its_bound() {
+    let scn = city(300.0, 120, 9, "scattered", false);
+    for name in ["astar", "theta_star"] {
+        let opt = run(&scn, name, "sparse", &[("heuristic_weight", ParamValue::Float(1.0))]);
+        let fast = run(&scn, name, "sparse", &[]);
+        assert_eq!((opt.status, fast.status), (Status::Exact, Status::Exact));
+        assert!(fast.stats.expansions <= opt.stats.expansions, "{name}");
+        let (a, b) = (opt.cost.objective, fast.cost.objective);
+        assert!(b >= a * (1.0 - 1e-9) || name == "theta_star", "{name}: {b} below the optimum {a}");
+        assert!(b <= a * planners::sparse_lattice::SPARSE_HEURISTIC_WEIGHT, "{name}: {b} vs {a}");
     }
 }
 

@@ -39,6 +39,8 @@ fn a_stopped_stage_says_which() {
     let scn = hard_worlds::world("big2d", 1.0);
     let mut cfg = PlannerConfig::named("astar");
     cfg.deadline_s = Some(1e-3);
+    // The dense grid (`auto` would not rasterise a world this large).
+    cfg.params.insert("grid".into(), skyroute_core::params::ParamValue::Str("dense".into()));
     let plan = planners::plan(&scn, &cfg).unwrap();
     assert_eq!(plan.status.as_str(), "timeout");
     let e = plan.events.iter().find(|e| e.kind == "timeout").expect("a timeout event");

@@ -163,17 +163,18 @@ pub fn use_sparse(scn: &Scenario, choice: crate::params::GridChoice) -> crate::e
             "needs an analytic world (this one has a voxel map: use dense or auto)",
         )),
         GridChoice::Sparse => Ok(true),
-        GridChoice::Auto => {
-            if w.map.is_some() {
-                return Ok(false);
-            }
-            let mut n = 1u128;
-            for k in 0..w.dim {
-                n *= (((w.bounds[k][1] - w.bounds[k][0]) / w.resolution + 1e-9).floor() as u128).saturating_add(1);
-            }
-            Ok(n > AUTO_SPARSE_NODES)
-        }
+        GridChoice::Auto => Ok(w.map.is_none() && dense_nodes(w) > AUTO_SPARSE_NODES),
     }
+}
+
+/// The node count of `world`'s dense lattice (nodes per axis multiplied), saturating.
+pub fn dense_nodes(world: &crate::world::World) -> u128 {
+    let mut n = 1u128;
+    for k in 0..world.dim {
+        let per = ((world.bounds[k][1] - world.bounds[k][0]) / world.resolution + 1e-9).floor() as u128;
+        n = n.saturating_mul(per.saturating_add(1));
+    }
+    n
 }
 
 /// [`use_sparse`] with the `grid` parameter of `cfg` (read alone: the planner reads and

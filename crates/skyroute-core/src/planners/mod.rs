@@ -136,8 +136,12 @@ pub fn grid_bytes_per_node(name: &str) -> u64 {
 pub fn check_memory(scn: &Scenario, name: &str, budget: &MemoryBudget) -> Result<()> {
     let per_node = grid_bytes_per_node(name);
     if per_node > 0 {
-        let (size, _) = Grid::lattice(&scn.world)?;
-        let nodes = node_count(scn.world.dim, size).unwrap_or(usize::MAX) as u128;
+        // Beyond `Grid::lattice`'s 2e9 nodes (a world only the sparse lattice plans), the
+        // count from the bounds: still the memory error, naming the nodes and the bytes.
+        let nodes = match Grid::lattice(&scn.world) {
+            Ok((size, _)) => node_count(scn.world.dim, size).unwrap_or(usize::MAX) as u128,
+            Err(_) => gridplan::dense_nodes(&scn.world),
+        };
         budget.check(
             "world.resolution",
             &format!("the {name} planning grid with its search buffers"),

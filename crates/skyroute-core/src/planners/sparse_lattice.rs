@@ -29,6 +29,7 @@ use super::gridplan::certified_inflation;
 use crate::cost::CostModel;
 use crate::error::{Error, Result};
 use crate::geom::{dist, polyline_length, P3};
+use crate::params::HEURISTIC_WEIGHT;
 use crate::plan::{Event, EventKind, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
 use crate::search::lattice::{moves, nbit, Lattice};
@@ -399,8 +400,18 @@ impl<const ANY: bool> Graph for SparseGraph<'_, ANY> {
     }
 }
 
+/// The heuristic weight of a sparse search when `heuristic_weight` is not given: 1.01.
+/// An optimal search (weight 1) expands every node whose `g + h` is below the path's
+/// cost, an ellipsoid around the straight line as wide as the detours the buildings
+/// force (a 0.2 % detour over 28 km is a band 900 m wide: tens of millions of nodes);
+/// weighted A* expands a tube around the path instead, and its cost is within the weight
+/// of the lattice's optimum (Pohl 1970): in practice within 0.2 % on the benchmark
+/// cities (`docs/scale.md`). Give `heuristic_weight = 1` for the optimum.
+pub const SPARSE_HEURISTIC_WEIGHT: f64 = 1.01;
+
 /// Plans `scn` on the sparse lattice: `any_angle` selects Lazy Theta* (`theta_star`),
-/// else A* with `opts` (`astar`). `heuristic_weight` as the dense planners read it.
+/// else A* with `opts` (`astar`). `heuristic_weight` as the dense planners read it, used
+/// when `cfg` gives it, else [`SPARSE_HEURISTIC_WEIGHT`].
 pub fn plan_within(
     name: &str,
     scn: &Scenario,
@@ -413,6 +424,8 @@ pub fn plan_within(
     if scn.world.map.is_some() {
         return Err(Error::param("grid", "sparse", "needs an analytic world (this one has a voxel map)").into());
     }
+    let heuristic_weight =
+        if cfg.params.contains_key(HEURISTIC_WEIGHT.name) { heuristic_weight } else { SPARSE_HEURISTIC_WEIGHT };
     let deadline = limits.deadline;
     let inflation = scn.uav.inflation();
     let distinct = scn.world.distinct_obstacles_until(&deadline)?;
