@@ -180,7 +180,7 @@ pub fn dense_nodes(world: &crate::world::World) -> u128 {
 /// [`use_sparse`] with the `grid` parameter of `cfg` (read alone: the planner reads and
 /// checks the rest). Planners without a grid search never use the sparse lattice.
 pub fn config_uses_sparse(scn: &Scenario, cfg: &crate::scenario::PlannerConfig) -> crate::error::Result<bool> {
-    if !["astar", "theta_star"].contains(&cfg.name.as_str()) {
+    if !["astar", "theta_star", "hybrid"].contains(&cfg.name.as_str()) {
         return Ok(false);
     }
     let choice = crate::params::GridChoice::read(&mut crate::params::ParamReader::new(&cfg.params))?;

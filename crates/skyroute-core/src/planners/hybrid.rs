@@ -83,15 +83,16 @@
 //! ```
 
 use super::apf::{ApfStepper, ObstacleSet, StepOutcome, VoxelSet};
-use super::gridplan::{block_outside_band_until, connect_node, grid_inflation, planning_grid_within};
+use super::gridplan::{block_outside_band_until, connect_node, grid_inflation, planning_grid_within, use_sparse};
+use super::sparse_lattice::{self, SparseOptions};
 use crate::cost_edges::MissionCost;
 use crate::error::{Error, Result};
 use crate::geom::{dist, dot, sub, P3};
 use crate::grid::Grid;
-use crate::params::{ParamReader, Params, CORNER_CUTTING, HEURISTIC_WEIGHT};
+use crate::params::{GridChoice, ParamReader, Params, CORNER_CUTTING, HEURISTIC_WEIGHT};
 use crate::plan::{Event, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
-use crate::search::{GridMap, GridSearch, GridSearchOptions, SearchStatus};
+use crate::search::{GridMap, GridSearch, GridSearchOptions, SearchLimits, SearchStatus};
 use crate::sensing::{KnownGrid, KnownShapes};
 use crate::termination::{Deadline, Limits, Stop};
 use crate::world::World;
@@ -105,9 +106,11 @@ pub struct HybridParams {
     pub d_exit: Option<f64>,
     pub heuristic_weight: f64,
     pub corner_cutting: bool,
+    /// The lattice of the A* escapes (`planners::sparse_lattice` when sparse).
+    pub grid: GridChoice,
 }
 
-const OWN: &[&str] = &["apf", "max_escapes", "d_exit", "heuristic_weight", "corner_cutting"];
+const OWN: &[&str] = &["apf", "max_escapes", "d_exit", "heuristic_weight", "corner_cutting", "grid"];
 
 impl HybridParams {
     /// Splits `cfg` into the hybrid's parameters and the APF model's configuration.
@@ -124,10 +127,11 @@ impl HybridParams {
         };
         let heuristic_weight = r.declared_float(&HEURISTIC_WEIGHT)?;
         let corner_cutting = r.declared_bool(&CORNER_CUTTING)?;
+        let grid = GridChoice::read(&mut r)?;
         r.finish()?;
         let mut rest = cfg.clone();
         rest.params.retain(|k, _| !OWN.contains(&k.as_str()));
-        Ok((HybridParams { apf, max_escapes, d_exit, heuristic_weight, corner_cutting }, rest))
+        Ok((HybridParams { apf, max_escapes, d_exit, heuristic_weight, corner_cutting, grid }, rest))
     }
 }
 
@@ -331,6 +335,8 @@ struct Flight<'a> {
     /// The known grid, built at the first trap (a flight without traps never pays for
     /// rasterising the world) and then grown as obstacles are sensed.
     map: Option<KnownMap>,
+    /// The escapes search the sparse lattice (`grid`), never building the known grid.
+    sparse: bool,
     opts: GridSearchOptions,
     path: Vec<P3>,
     source: Vec<Source>,
@@ -508,10 +514,39 @@ impl<'a> Flight<'a> {
         Ok(Route::NoPath(why))
     }
 
-    /// A* from `from` to the goal on the known grid (built on first use).
+    /// A* from `from` to the goal on the known grid (built on first use), or on the
+    /// sparse lattice around the known shapes.
     fn route(&mut self, from: P3) -> Result<Route, Stop> {
         let t0 = Instant::now();
         let deadline = self.deadline;
+        if self.sparse {
+            let w = &self.scn.world;
+            let shapes: Vec<&crate::shapes::Shape> = match &self.sensed {
+                Some((k, _)) => k.order.iter().map(|&i| &w.obstacles[i]).collect(),
+                None => w.distinct_obstacles_until(&deadline)?.into_iter().map(|i| &w.obstacles[i]).collect(),
+            };
+            let opts = SparseOptions { corner_cutting: self.opts.corner_cutting, allow_diagonal: true };
+            let limits = SearchLimits {
+                heuristic_weight: self.opts.heuristic_weight,
+                max_expansions: self.opts.max_expansions,
+                deadline,
+            };
+            let out = match sparse_lattice::escape(self.scn, &shapes, from, opts, &limits)? {
+                None => Route::NoPath(format!("no free lattice node connects to {:?} or the goal", &from[..w.dim])),
+                Some(e) => {
+                    self.plan.stats.expansions += e.expansions;
+                    match e.status {
+                        SearchStatus::Found => Route::Found(e.points),
+                        SearchStatus::NoPath => Route::NoPath("A* finds no path on the sparse lattice".into()),
+                        SearchStatus::Budget => Route::Budget("max_expansions reached".into()),
+                        SearchStatus::Deadline => Route::Budget("deadline_s passed".into()),
+                    }
+                }
+            };
+            self.searches += 1;
+            self.route_s += t0.elapsed().as_secs_f64();
+            return Ok(out);
+        }
         if self.map.is_none() {
             let world = &self.scn.world;
             let mut g = if self.sensed.is_none() && self.voxels.is_none() {
@@ -734,9 +769,15 @@ pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Resu
             (known, Some((KnownShapes::new(n), range)), voxels)
         }
     };
+    let sparse = use_sparse(scn, hp.grid)?;
+    let heuristic_weight = if sparse && !cfg.params.contains_key(HEURISTIC_WEIGHT.name) {
+        sparse_lattice::SPARSE_HEURISTIC_WEIGHT
+    } else {
+        hp.heuristic_weight
+    };
     let opts = GridSearchOptions {
         corner_cutting: hp.corner_cutting,
-        heuristic_weight: hp.heuristic_weight,
+        heuristic_weight,
         max_expansions: cfg.max_expansions,
         deadline_s: cfg.deadline_s,
     };
@@ -753,6 +794,7 @@ pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Resu
         grid_inflation: grid_infl,
         cost_world,
         map: None,
+        sparse,
         opts,
         path: vec![scn.start],
         source: vec![Source::Apf],

@@ -517,3 +517,43 @@ fn search<const ANY: bool>(
     drop(graph);
     Ok(plan)
 }
+
+/// What one escape search on the sparse lattice gave ([`escape`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Escape {
+    /// How the search ended.
+    pub status: SearchStatus,
+    /// Found: the lattice points from `from` (exclusive) to the goal (inclusive).
+    pub points: Vec<P3>,
+    /// Nodes expanded.
+    pub expansions: u64,
+}
+
+/// An A* search of `scn`'s sparse lattice from `from` to the goal around `shapes` alone
+/// (the hybrid's escape: the obstacles known so far, each inflated by the UAV), with the
+/// moves of `opts`. `None` when no lattice node connects to `from` or to the goal.
+pub fn escape(
+    scn: &Scenario,
+    shapes: &[&Shape],
+    from: P3,
+    opts: SparseOptions,
+    limits: &SearchLimits,
+) -> Result<Option<Escape>> {
+    let index = ShapeGrid::new(shapes, scn.world.dim, scn.uav.inflation());
+    let mut graph = SparseGraph::<false>::new(scn, &index, opts)?;
+    let (Some(s), true) = (graph.connect(from), graph.set_goal(scn.goal)) else { return Ok(None) };
+    let found = AStar::new().run(&graph, s, limits)?;
+    let mut points: Vec<P3> = Vec::with_capacity(found.path.len() + 1);
+    if found.status == SearchStatus::Found {
+        for &id in &found.path {
+            let q = graph.point(id);
+            if dist(q, from) > 1e-12 && points.last() != Some(&q) {
+                points.push(q);
+            }
+        }
+        if points.last() != Some(&scn.goal) {
+            points.push(scn.goal);
+        }
+    }
+    Ok(Some(Escape { status: found.status, points, expansions: found.expansions }))
+}
