@@ -496,9 +496,43 @@ impl<'a> ObstacleSet<'a> {
     /// that (conservative).
     pub fn segment_clear(&self, a: P3, b: P3) -> bool {
         let l = dist(a, b);
-        // The shapes one by one, exactly (`Shape::segment_clear`), after a bounding-ball
-        // test; the candidates are the shapes whose box meets the segment's box.
-        let reach = 0.5 * l + self.inflation;
+        // A segment much longer than a bucket (a 28 km leg over a city) in pieces of two
+        // buckets: each piece's query covers a few buckets instead of the whole world, and
+        // the segment is clear exactly when every piece is.
+        let pieces = self.pieces(l);
+        for k in 0..pieces {
+            if !self.shapes_clear(piece_end(a, b, k, pieces), piece_end(a, b, k + 1, pieces)) {
+                return false;
+            }
+        }
+        if self.field.is_none() && self.voxels.is_none() {
+            return true;
+        }
+        if self.field.is_none() && self.voxels.is_none() {
+            return true;
+        }
+        // The map or the voxels: Lipschitz bisection on their clearance.
+        let cap = self.lipschitz() * l + 1.0;
+        let f = |p: P3| self.other_clearance(p, cap) / self.lipschitz();
+        crate::shapes::segment_clear_lipschitz(&f, a, f(a), b, f(b), 16)
+    }
+
+    /// How many pieces [`ObstacleSet::segment_clear`] and
+    /// [`ObstacleSet::segment_min_clearance`] cut a segment of length `l` into: 1 unless
+    /// it spans more than four buckets.
+    #[inline]
+    fn pieces(&self, l: f64) -> usize {
+        match &self.buckets {
+            Some(bk) if l > 4.0 * bk.cell => (l / (2.0 * bk.cell)).ceil().min(1e6) as usize,
+            _ => 1,
+        }
+    }
+
+    /// The shapes' part of [`ObstacleSet::segment_clear`]: one by one, exactly
+    /// (`Shape::segment_clear`), after a bounding-ball test; the candidates are the shapes
+    /// whose box meets the segment's box.
+    fn shapes_clear(&self, a: P3, b: P3) -> bool {
+        let reach = 0.5 * dist(a, b) + self.inflation;
         let mid = scale(add(a, b), 0.5);
         let mut clear = true;
         self.candidates(mid, reach, |i| {
@@ -512,16 +546,7 @@ impl<'a> ObstacleSet<'a> {
             }
             clear = self.shapes[i].segment_clear(a, b, self.inflation, self.dim);
         });
-        if !clear {
-            return false;
-        }
-        if self.field.is_none() && self.voxels.is_none() {
-            return true;
-        }
-        // The map or the voxels: Lipschitz bisection on their clearance.
-        let cap = self.lipschitz() * l + 1.0;
-        let f = |p: P3| self.other_clearance(p, cap) / self.lipschitz();
-        crate::shapes::segment_clear_lipschitz(&f, a, f(a), b, f(b), 16)
+        clear
     }
 
     /// A lower bound of the smallest clearance (signed distance minus inflation) along
@@ -531,7 +556,11 @@ impl<'a> ObstacleSet<'a> {
     /// ([`crate::shapes::segment_min_lipschitz`], within 1e-6 m). `+inf` with nothing
     /// to clear.
     pub fn segment_min_clearance(&self, a: P3, b: P3) -> f64 {
-        let mut best = self.shapes_min_clearance(a, b);
+        // In pieces when long (see `pieces`): the minimum over the pieces is the minimum.
+        let pieces = self.pieces(dist(a, b));
+        let mut best = (0..pieces)
+            .map(|k| self.shapes_min_clearance(piece_end(a, b, k, pieces), piece_end(a, b, k + 1, pieces)))
+            .fold(f64::INFINITY, f64::min);
         if let (Some(v), None) = (&self.voxels, self.field) {
             // Exact over the cell boxes near the segment, when they are few.
             let reach = best.min(self.other_clearance(a, f64::INFINITY)) + self.inflation + 1e-9;
@@ -631,6 +660,16 @@ impl<'a> ObstacleSet<'a> {
             }
         }
         best
+    }
+}
+
+/// The end of piece `j` of `n` equal pieces of `a`-`b` (`a` and `b` themselves at the ends).
+#[inline]
+fn piece_end(a: P3, b: P3, j: usize, n: usize) -> P3 {
+    match j {
+        0 => a,
+        j if j == n => b,
+        _ => crate::geom::lerp(a, b, j as f64 / n as f64),
     }
 }
 

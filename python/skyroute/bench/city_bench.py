@@ -105,7 +105,15 @@ def city_scenario(
 
 
 def _maxrss_mb() -> float:
-    # Linux reports kilobytes (macOS bytes).
+    """This process's peak resident memory, MB: ``VmHWM`` on Linux (reset by ``exec``,
+    where ``ru_maxrss`` carries the parent's peak over a fork), else ``ru_maxrss``."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1e3
+    except OSError:
+        pass
     r = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return r / 1e3 if sys.platform != "darwin" else r / 1e6
 
@@ -278,10 +286,14 @@ def table_cases(quick: bool) -> list[dict[str, Any]]:
         {**small, "res": 2.0, "grid": "sparse"},
     ]
     if not quick:
+        # The dense grid's budget estimate counts every node (calloc'd pages are touched
+        # only where the search goes): lifted, so the dense rows run and show their real
+        # peak.
+        dense = {"grid": "dense", "max_memory_mb": 1e6}
         cases += [
-            {**big, "res": 5.0, "grid": "dense"},
-            {**small, "res": 5.0, "grid": "dense"},
-            {**small, "res": 2.0, "grid": "dense"},
+            {**big, "res": 5.0, **dense},
+            {**small, "res": 5.0, **dense},
+            {**small, "res": 2.0, **dense},
         ]
     return cases
 

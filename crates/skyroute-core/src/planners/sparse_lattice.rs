@@ -320,6 +320,67 @@ impl<'a, const ANY: bool> SparseGraph<'a, ANY> {
     }
 }
 
+impl<const ANY: bool> SparseGraph<'_, ANY> {
+    /// True when the straight segment between two points of the lattice's box keeps the
+    /// inflation and the band (both ends in the band).
+    fn segment_ok(&self, a: P3, b: P3) -> bool {
+        self.band_ok(a, b) && self.shapes.segment_clear(a, b)
+    }
+
+    /// Pulls an any-angle path taut (the last, exact step of sparse Theta*): each interior
+    /// vertex moves towards the nearest point of the chord between its neighbours, by the
+    /// largest step of 1, 1/2, ..., 1/64 of the way that lowers the two legs' mission
+    /// cost and keeps both legs valid by the exact tests; a vertex that reaches the chord
+    /// is dropped. Sweeps repeat until one gains less than 1e-7 of the cost (at most 16),
+    /// or the deadline passes. The lattice leaves a vertex up to half a cell off the
+    /// tangent of the corner it turns round; this takes most of that back.
+    fn tighten(&self, pts: &mut Vec<P3>, deadline: &crate::termination::Deadline) {
+        for _ in 0..16 {
+            if pts.len() < 3 || deadline.passed() {
+                return;
+            }
+            let total: f64 = pts.windows(2).map(|w| self.segment_cost(w[0], w[1])).sum();
+            let mut gain = 0.0;
+            let mut i = 1;
+            while i + 1 < pts.len() {
+                let (a, v, b) = (pts[i - 1], pts[i], pts[i + 1]);
+                let m = crate::geom::lerp(a, b, crate::geom::segment_param(v, a, b));
+                let old = self.segment_cost(a, v) + self.segment_cost(v, b);
+                let mut moved = false;
+                if dist(v, m) > 1e-9 {
+                    let mut t = 1.0;
+                    for _ in 0..7 {
+                        let q = if t == 1.0 { m } else { crate::geom::lerp(v, m, t) };
+                        let new = self.segment_cost(a, q) + self.segment_cost(q, b);
+                        if new < old - 1e-12 * old && self.segment_ok(a, q) && self.segment_ok(q, b) {
+                            gain += old - new;
+                            pts[i] = q;
+                            moved = t == 1.0;
+                            break;
+                        }
+                        t *= 0.5;
+                    }
+                } else {
+                    moved = true;
+                }
+                if moved && self.segment_ok(a, b) {
+                    // On the chord (or as good as): the vertex goes.
+                    let removed = [a, pts[i], b];
+                    let keep = self.segment_cost(removed[0], removed[1]) + self.segment_cost(removed[1], removed[2]);
+                    if self.segment_cost(a, b) <= keep + 1e-12 * keep {
+                        pts.remove(i);
+                        continue;
+                    }
+                }
+                i += 1;
+            }
+            if gain < 1e-7 * total {
+                return;
+            }
+        }
+    }
+}
+
 impl<const ANY: bool> Graph for SparseGraph<'_, ANY> {
     const ANY_ANGLE: bool = ANY;
     const GROWS: bool = true;
@@ -508,6 +569,9 @@ fn search<const ANY: bool>(
     }
     if found.status == SearchStatus::Found && points.last() != Some(&scn.goal) {
         points.push(scn.goal);
+    }
+    if ANY && found.status == SearchStatus::Found {
+        graph.tighten(&mut points, &deadline);
     }
     plan.source = vec![source; points.len()];
     plan.length = polyline_length(&points);
