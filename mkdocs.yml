@@ -24,6 +24,7 @@ nav:
       - hybrid: planners/hybrid.md
   - Maps and mission files: maps.md
   - Real places (GIS files): places.md
+  - Kilometre scale: scale.md
   - Architecture: architecture.md
 markdown_extensions:
   - tables

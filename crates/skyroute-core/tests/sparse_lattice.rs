@@ -240,3 +240,24 @@ fn bad_grid_values_are_typed_errors() {
         assert_eq!(e.field(), field, "{line}: {e}");
     }
 }
+
+#[test]
+fn the_hybrid_escapes_on_the_sparse_lattice_known_and_unknown() {
+    for sensor in [None, Some(40.0)] {
+        let mut scn = city(300.0, 120, 10, "grid", false);
+        scn.uav.sensor_range = sensor;
+        let plan = run(&scn, "hybrid", "sparse", &[]);
+        assert!(
+            matches!(plan.status, Status::Exact | Status::LocalMinimum | Status::Timeout),
+            "{sensor:?}: {:?}",
+            plan.status
+        );
+        // The escapes never build the known grid.
+        assert_eq!(plan.stats.grid_builds, 0, "{sensor:?}");
+        if plan.status == Status::Exact {
+            let pts = &plan.path.points;
+            let (clear, band) = sampled(&near_path(&scn, pts), pts);
+            assert!(clear >= -1e-9 && band <= 1e-9, "{sensor:?}: {clear} {band}");
+        }
+    }
+}

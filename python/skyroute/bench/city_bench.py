@@ -12,7 +12,7 @@ Each case runs in its own subprocess, so its peak memory is that process's
 ``ru_maxrss`` (the interpreter and the loaded scenario included; ``base_mb`` is the
 peak before planning).
 
-``python -m skyroute.bench.city_bench [--quick] [--json out.json] [--growth] [--plot docs/scale.png]``
+``python -m skyroute.bench.city_bench [--quick] [--json out.json] [--growth] [--plot PNG]``
 
 - the table: the 20 km / 20,000-building city with its DEM at 5 m (sparse, and dense
   unless ``--quick``), the sparse plan at 2 m (the finest feasible here), and the 5 km /
@@ -144,6 +144,7 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
         "status": plan.status,
         "length": plan.length,
         "time_s": elapsed,
+        "core_s": plan.stats.get("time_s"),
         "search_s": plan.stats.get("search_time_s"),
         "expansions": plan.stats.get("expansions"),
         "min_clearance_m": plan.stats.get("min_clearance_m"),
@@ -180,7 +181,9 @@ class _BoxIndex:
         buckets: dict[tuple[int, int], list[int]] = {}
         for i, (lo, hi) in enumerate(boxes):
             for cx in range(int((lo[0] - INFLATION) // cell), int((hi[0] + INFLATION) // cell) + 1):
-                for cy in range(int((lo[1] - INFLATION) // cell), int((hi[1] + INFLATION) // cell) + 1):
+                for cy in range(
+                    int((lo[1] - INFLATION) // cell), int((hi[1] + INFLATION) // cell) + 1
+                ):
                     buckets.setdefault((cx, cy), []).append(i)
         lo_all = np.array([b[0] for b in boxes])
         hi_all = np.array([b[1] for b in boxes])
@@ -261,17 +264,22 @@ def _fmt(r: dict[str, Any]) -> str:
     world = f"{r['edge_km']:g} km, {r['count']:,} buildings" + (", DEM" if r.get("dem") else "")
     res = "-" if r.get("res") != r.get("res") else f"{r['res']:g} m"
     if r["status"] == "error":
-        return f"| {world} | {res} | {r.get('planner', 'theta_star')} | {r['grid']} | error: {r['error']} | | | |"
+        return (
+            f"| {world} | {res} | {r.get('planner', 'theta_star')} | {r['grid']} "
+            f"| error: {r['error']} | | | | |"
+        )
     peak = f"{r['peak_mb']:.0f} MB" if r.get("peak_mb") else "-"
+    core = f"{r['core_s']:.3f} s" if r.get("core_s") is not None else "-"
     return (
         f"| {world} | {res} | {r.get('planner', 'theta_star')} | {r['grid']} | {r['status']} "
-        f"| {r['time_s']:.3f} s | {peak} | {r['length']:.1f} m |"
+        f"| {core} | {r['time_s']:.3f} s | {peak} | {r['length']:.1f} m |"
     )
 
 
 HEADER = (
-    "| world | resolution | planner | grid | status | time | peak memory | length |\n"
-    "|---|---|---|---|---|---|---|---|"
+    "| world | resolution | planner | grid | status | plan (core) | wall (Python) "
+    "| peak memory | length |\n"
+    "|---|---|---|---|---|---|---|---|---|"
 )
 
 
@@ -304,7 +312,13 @@ GROWTH_KM = (1.0, 2.0, 5.0, 10.0, 20.0, 50.0)
 def growth_cases(res: float = 5.0) -> list[dict[str, Any]]:
     """The edge sweep at a fixed building density, sparse."""
     return [
-        {"edge_km": e, "count": int(DENSITY_PER_KM2 * e * e), "res": res, "grid": "sparse", "dem": False}
+        {
+            "edge_km": e,
+            "count": int(DENSITY_PER_KM2 * e * e),
+            "res": res,
+            "grid": "sparse",
+            "dem": False,
+        }
         for e in GROWTH_KM
     ]
 
@@ -319,10 +333,15 @@ def plot_growth(rows: list[dict[str, Any]], path: str) -> None:
 
     ok = [r for r in rows if r["status"] != "error"]
     e = [r["edge_km"] for r in ok]
-    t = [r["time_s"] for r in ok]
+    t = [r["core_s"] for r in ok]
+    s = [r["search_s"] for r in ok]
     m = [r["peak_mb"] - r["base_mb"] for r in ok]
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
-    for ax, y, label in ((a, t, "plan time (s)"), (b, m, "peak memory of the plan (MB)")):
+    a.loglog(e, s, "s-", label="of it the search")
+    for ax, y, label in (
+        (a, t, "plan time in the core (s)"),
+        (b, m, "peak memory of the plan (MB)"),
+    ):
         ax.loglog(e, y, "o-", label="sparse theta_star")
         y0 = max(y[0], 1e-9)
         ax.loglog(e, [y0 * x / e[0] for x in e], "--", color="grey", label="∝ edge (route length)")
@@ -359,8 +378,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             rows.append(r)
             print(_fmt(r), flush=True)
         if not a.no_ompl:
-            for case in ({"edge_km": 5.0, "count": 3_000, "dem": False, "res": 5.0},
-                         {"edge_km": 20.0, "count": 20_000, "dem": True, "res": 5.0}):
+            for case in (
+                {"edge_km": 5.0, "count": 3_000, "dem": False, "res": 5.0},
+                {"edge_km": 20.0, "count": 20_000, "dem": True, "res": 5.0},
+            ):
                 try:
                     r = run_ompl(case, a.ompl_budget)
                 except ImportError:
@@ -370,8 +391,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print(_fmt(r), flush=True)
     if a.growth:
         print("\ngrowth, sparse theta_star at 5 m, 50 buildings per km²:")
-        print("| edge | buildings | status | time | search | expansions | peak memory | of it planning | length |")
-        print("|---|---|---|---|---|---|---|---|---|")
+        print(
+            "| edge | buildings | status | plan (core) | search | wall (Python) | expansions "
+            "| peak memory | of it planning | length |"
+        )
+        print("|---|---|---|---|---|---|---|---|---|---|")
         growth = []
         for case in growth_cases():
             r = run_isolated(case)
@@ -382,8 +406,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print(f"| {r['edge_km']:g} km | {r['count']:,} | error: {r['error']} |")
                 continue
             print(
-                f"| {r['edge_km']:g} km | {r['count']:,} | {r['status']} | {r['time_s']:.3f} s "
-                f"| {r['search_s']:.3f} s | {r['expansions']:,} | {r['peak_mb']:.0f} MB "
+                f"| {r['edge_km']:g} km | {r['count']:,} | {r['status']} | {r['core_s']:.3f} s "
+                f"| {r['search_s']:.3f} s | {r['time_s']:.3f} s | {r['expansions']:,} "
+                f"| {r['peak_mb']:.0f} MB "
                 f"| {r['peak_mb'] - r['base_mb']:.0f} MB | {r['length']:.0f} m |",
                 flush=True,
             )
