@@ -80,7 +80,13 @@ fn draw(rng: &mut rand_pcg::Pcg64, r: [f64; 2]) -> f64 {
 /// on `terrain`, none within its distance of any `keep` point (`(point, distance)`).
 /// Errors name `world.random.*`: a bad range, a count above [`MAX_BUILDINGS`], streets
 /// leaving no room, or a city that does not fit around the kept points.
-pub fn city(spec: &CitySpec, bounds: [[f64; 2]; 3], dim: usize, terrain: Option<&Terrain>, keep: &[(P3, f64)]) -> Result<Vec<Shape>> {
+pub fn city(
+    spec: &CitySpec,
+    bounds: [[f64; 2]; 3],
+    dim: usize,
+    terrain: Option<&Terrain>,
+    keep: &[(P3, f64)],
+) -> Result<Vec<Shape>> {
     let f = "world.random";
     range(&format!("{f}.footprint"), spec.footprint)?;
     range(&format!("{f}.height"), spec.height)?;
@@ -158,7 +164,13 @@ pub fn city(spec: &CitySpec, bounds: [[f64; 2]; 3], dim: usize, terrain: Option<
         let shape = if dim == 3 {
             let ground = terrain.map_or(0.0, |t| {
                 let mut g = f64::NEG_INFINITY;
-                for (x, y) in [(lo[0], lo[1]), (hi[0], lo[1]), (lo[0], hi[1]), (hi[0], hi[1]), (0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]))] {
+                for (x, y) in [
+                    (lo[0], lo[1]),
+                    (hi[0], lo[1]),
+                    (lo[0], hi[1]),
+                    (hi[0], hi[1]),
+                    (0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])),
+                ] {
                     g = g.max(t.height(x, y));
                 }
                 g

@@ -21,8 +21,8 @@
 
 #![deny(missing_docs)]
 
-pub mod constraints;
 pub mod city;
+pub mod constraints;
 pub mod cost;
 pub mod cost_edges;
 pub mod error;

@@ -277,7 +277,10 @@ impl<'a> ShapeGrid<'a> {
             let edge = if d[k] > 0.0 { (c + 1) as f64 } else { c as f64 };
             ((edge - fa[k]) / d[k]).max(0.0)
         };
-        let delta = [if d[0] != 0.0 { 1.0 / d[0].abs() } else { f64::INFINITY }, if d[1] != 0.0 { 1.0 / d[1].abs() } else { f64::INFINITY }];
+        let delta = [
+            if d[0] != 0.0 { 1.0 / d[0].abs() } else { f64::INFINITY },
+            if d[1] != 0.0 { 1.0 / d[1].abs() } else { f64::INFINITY },
+        ];
         let mut t = [next_t(cx, 0), next_t(cy, 1)];
         let limit = (ex - cx).unsigned_abs() + (ey - cy).unsigned_abs() + 2;
         let visit = |x: i64, y: i64, f: &mut dyn FnMut(&[u32]) -> bool| -> bool {
@@ -379,7 +382,10 @@ mod tests {
             let v = g.origin[0] + (k % 20) as f64 * cell;
             let (a, b) = ([v, -10.0, 20.0], [v, 510.0, 20.0]);
             assert_eq!(g.segment_clear(a, b), obs.segment_clear(a, b));
-            let (a, b) = ([g.origin[0], g.origin[1], 20.0], [g.origin[0] + k as f64 * cell, g.origin[1] + k as f64 * cell, 20.0]);
+            let (a, b) = (
+                [g.origin[0], g.origin[1], 20.0],
+                [g.origin[0] + k as f64 * cell, g.origin[1] + k as f64 * cell, 20.0],
+            );
             assert_eq!(g.segment_clear(a, b), obs.segment_clear(a, b));
         }
     }

@@ -92,9 +92,8 @@ fn near_path(scn: &Scenario, path: &[P3]) -> Scenario {
     let mut s = scn.clone();
     s.world.obstacles.retain(|b: &Shape| {
         let (lo, hi) = b.aabb();
-        path.windows(2).any(|w| {
-            (0..2).all(|k| w[0][k].min(w[1][k]) <= hi[k] + 5.0 && w[0][k].max(w[1][k]) >= lo[k] - 5.0)
-        })
+        path.windows(2)
+            .any(|w| (0..2).all(|k| w[0][k].min(w[1][k]) <= hi[k] + 5.0 && w[0][k].max(w[1][k]) >= lo[k] - 5.0))
     });
     s
 }

@@ -8,9 +8,13 @@ inflation of 1.5 m, start at one corner at 20 m, goal at the opposite corner at 
 the 20 km city stands on a DEM (smooth hills up to 40 m, 100 m spacing). ``theta_star``
 plans each; every row's plan is verified exact by the core (``post::verify``).
 
-Each case runs in its own subprocess, so its peak memory is that process's
-``ru_maxrss`` (the interpreter and the loaded scenario included; ``base_mb`` is the
-peak before planning).
+Each case runs in its own subprocess, so its peak memory is that process's high-water
+mark (``VmHWM``: the interpreter and the loaded scenario included; ``base_mb`` is the
+peak before planning, after the scenario has once been converted to the Python dict a
+plan carries, so ``peak_mb - base_mb`` is the planning's own). ``core_s`` is the core's
+plan time (``stats.time_s``: the search and the final verification); ``time_s`` the
+wall time of ``skyroute.plan``, which also converts the plan and its resolved scenario
+(every building) to Python.
 
 ``python -m skyroute.bench.city_bench [--quick] [--json out.json] [--growth] [--plot PNG]``
 
@@ -124,6 +128,10 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
 
     raw = city_scenario(case["edge_km"], case["count"], case["res"], dem=case.get("dem", False))
     scn = skyroute.loads_scenario(json.dumps(raw), format="json")
+    # The plan returns the resolved scenario (every building) as Python objects: made
+    # once here, so `base_mb` holds it and `peak_mb - base_mb` is the planning itself.
+    resolved = scn.to_dict()
+    del resolved
     base = _maxrss_mb()
     params: dict[str, Any] = {"grid": case["grid"]}
     if case.get("heuristic_weight"):
@@ -323,9 +331,19 @@ def growth_cases(res: float = 5.0) -> list[dict[str, Any]]:
     ]
 
 
-def plot_growth(rows: list[dict[str, Any]], path: str) -> None:
+def read_core_rows(path: str) -> list[dict[str, Any]]:
+    """The JSON lines of ``cargo bench -p skyroute-core --bench city_scale`` (the same
+    sweep in the core alone, with the planning's own peak memory)."""
+    with open(path) as f:
+        return [json.loads(line) for line in f if line.startswith("{")]
+
+
+def plot_growth(
+    rows: list[dict[str, Any]], path: str, core: list[dict[str, Any]] | None = None
+) -> None:
     """Time and peak memory against the world's edge, beside the route length and the
-    area (both scaled to meet the 1 km point)."""
+    area (both scaled to meet the 1 km point). With ``core`` (:func:`read_core_rows`),
+    the memory is the core's planning peak, else the process's."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -335,17 +353,22 @@ def plot_growth(rows: list[dict[str, Any]], path: str) -> None:
     e = [r["edge_km"] for r in ok]
     t = [r["core_s"] for r in ok]
     s = [r["search_s"] for r in ok]
-    m = [r["peak_mb"] - r["base_mb"] for r in ok]
+    m = [r["peak_mb"] for r in ok]
+    em = e
+    mem_label = "peak memory of the process (MB)"
+    if core:
+        em = [r["edge_km"] for r in core]
+        m = [max(r["plan_mb"], 0.1) for r in core]
+        mem_label = "peak memory of the planning, core (MB)"
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
     a.loglog(e, s, "s-", label="of it the search")
-    for ax, y, label in (
-        (a, t, "plan time in the core (s)"),
-        (b, m, "peak memory of the plan (MB)"),
-    ):
-        ax.loglog(e, y, "o-", label="sparse theta_star")
+    for ax, xs, y, label in ((a, e, t, "plan time in the core (s)"), (b, em, m, mem_label)):
+        ax.loglog(xs, y, "o-", label="sparse theta_star")
         y0 = max(y[0], 1e-9)
-        ax.loglog(e, [y0 * x / e[0] for x in e], "--", color="grey", label="∝ edge (route length)")
-        ax.loglog(e, [y0 * (x / e[0]) ** 2 for x in e], ":", color="grey", label="∝ edge² (area)")
+        line = [y0 * x / xs[0] for x in xs]
+        area = [y0 * (x / xs[0]) ** 2 for x in xs]
+        ax.loglog(xs, line, "--", color="grey", label="∝ edge (route length)")
+        ax.loglog(xs, area, ":", color="grey", label="∝ edge² (area)")
         ax.set_xlabel("world edge (km), 50 buildings per km²")
         ax.set_ylabel(label)
         ax.grid(True, which="both", alpha=0.3)
@@ -363,6 +386,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--growth", action="store_true", help="run the edge sweep too")
     p.add_argument("--no-table", action="store_true", help="skip the table")
     p.add_argument("--plot", help="write the growth plot (PNG) here")
+    p.add_argument(
+        "--core-json",
+        help="the output of `cargo bench -p skyroute-core --bench city_scale`: plot its memory",
+    )
     p.add_argument("--ompl-budget", type=float, default=10.0, help="OMPL time budget (s)")
     p.add_argument("--no-ompl", action="store_true")
     p.add_argument("--json", help="write every row to this JSON file")
@@ -413,7 +440,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 flush=True,
             )
         if a.plot:
-            plot_growth(growth, a.plot)
+            plot_growth(growth, a.plot, read_core_rows(a.core_json) if a.core_json else None)
             print(f"plot: {a.plot}")
     if a.json:
         with open(a.json, "w") as f:
