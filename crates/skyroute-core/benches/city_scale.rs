@@ -8,6 +8,7 @@
 //! binding returns. `cargo bench -p skyroute-core --bench city_scale -- [edge_km ...]`;
 //! prints a table and one JSON line per edge.
 
+use skyroute_core::params::ParamValue;
 use skyroute_core::planners;
 use skyroute_core::scenario::{PlannerConfig, Scenario};
 use std::time::Instant;
@@ -39,7 +40,9 @@ fn main() {
         let reset = std::fs::write("/proc/self/clear_refs", "5").is_ok();
         let base = status_kb("VmRSS:").unwrap_or(0.0);
         let t = Instant::now();
-        let plan = planners::plan(&scn, &PlannerConfig::named("theta_star")).expect("plan");
+        let mut cfg = PlannerConfig::named("theta_star");
+        cfg.params.insert("grid".into(), ParamValue::Str("sparse".into()));
+        let plan = planners::plan(&scn, &cfg).expect("plan");
         let el = t.elapsed().as_secs_f64();
         let peak = if reset { status_kb("VmHWM:").map(|h| (h - base) / 1e3) } else { None };
         let peak_s = peak.map_or("-".into(), |m| format!("{m:.1} MB"));

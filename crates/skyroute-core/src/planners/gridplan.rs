@@ -141,11 +141,13 @@ pub fn planning_grid_within(world: &crate::world::World, inflation: f64, limits:
     }
 }
 
-/// The dense node count above which `grid = "auto"` plans on the sparse lattice: 2^22
-/// (4.2 million nodes, about 160 MB of dense `theta_star` grids). Below it the dense
-/// grid is built in milliseconds and searched without hashing; above it building the
-/// grid dominates a plan whose search touches a small part of it (`docs/scale.md`).
-pub const AUTO_SPARSE_NODES: u128 = 1 << 22;
+/// The dense node count above which `grid = "auto"` plans on the sparse lattice: 2^20
+/// (1.05 million nodes, about 40 MB of dense `theta_star` grids; every shipped scenario
+/// is below it). Below it the dense grid is built in milliseconds and searched without
+/// hashing, with the optimal default weight; above it building the grid dominates a
+/// plan whose search touches a small part of it (on the 1 km benchmark city, 2.5
+/// million nodes, the sparse plan is 9 times faster: `docs/scale.md`).
+pub const AUTO_SPARSE_NODES: u128 = 1 << 20;
 
 /// True when a grid search of `scn` with `choice` runs on the sparse lattice
 /// (`planners::sparse_lattice`): `"sparse"`, or `"auto"` on an analytic world (no voxel
