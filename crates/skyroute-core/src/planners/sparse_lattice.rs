@@ -108,7 +108,7 @@ impl<'a, const ANY: bool> SparseGraph<'a, ANY> {
         let dim = w.dim;
         let res = w.resolution;
         let mut size = [1u32; 3];
-        for k in 0..dim {
+        for (k, size_k) in size.iter_mut().enumerate().take(dim) {
             let [lo, hi] = w.bounds[k];
             let n = ((hi - lo) / res + 1e-9).floor() + 1.0;
             let max = if k == 2 { MAX_Z } else { MAX_XY };
@@ -119,7 +119,7 @@ impl<'a, const ANY: bool> SparseGraph<'a, ANY> {
                     format!("the sparse lattice allows at most {} nodes along axis {k}, this needs {n}", max - 1),
                 ));
             }
-            size[k] = n as u32;
+            *size_k = n as u32;
         }
         let lat = Lattice::new(dim, [1, 1, 1]);
         let cost = scn.cost;
