@@ -185,7 +185,9 @@ impl<'a> ShapeGrid<'a> {
         s.sqrt()
     }
 
-    /// `min(cap, min_i d_i(p) - inflation)`: the clearance at `p`, exact up to `cap`.
+    /// `min(cap, min_i d_i(p) - inflation)`: the clearance at `p`, exact up to `cap`
+    /// (every shape whose grown box holds `p` is evaluated, so a negative clearance is
+    /// exact too).
     pub fn clearance(&self, p: P3, cap: f64) -> f64 {
         let mut best = cap;
         if self.shapes.is_empty() {
@@ -198,7 +200,10 @@ impl<'a> ShapeGrid<'a> {
             for cx in x0..=x1 {
                 for &i in self.cell_items(cx, cy) {
                     let i = i as usize;
-                    if self.seen[i].replace(q) == q || self.box_distance(i, p) >= best {
+                    // Outside the grown box the clearance is at least the distance to it;
+                    // inside, it may be anything below the inflation: evaluated.
+                    let d = self.box_distance(i, p);
+                    if self.seen[i].replace(q) == q || (d > 0.0 && d >= best) {
                         continue;
                     }
                     best = best.min(self.shapes[i].signed_distance(p, self.dim).0 - self.inflation);
@@ -372,8 +377,14 @@ mod tests {
             } else {
                 blocked += 1;
             }
-            let c = obs.clearance(a, 30.0);
-            assert!((g.clearance(a, 30.0) - c).abs() < 1e-12, "{a:?}");
+            // The same clearance wherever it is above minus the inflation (deeper inside,
+            // the obstacle set prunes by the boxes and may report less depth: never more).
+            let (c, gc) = (obs.clearance(a, 30.0), g.clearance(a, 30.0));
+            if c >= -1.5 {
+                assert!((gc - c).abs() < 1e-12, "{a:?}: {gc} vs {c}");
+            } else {
+                assert!(gc <= c + 1e-12, "{a:?}: {gc} vs {c}");
+            }
         }
         assert!(clear > 200 && blocked > 200, "{clear} clear, {blocked} blocked");
         // Axis-parallel segments along cell borders and through corners.

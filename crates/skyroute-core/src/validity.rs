@@ -517,9 +517,8 @@ impl<'a> ObstacleSet<'a> {
         crate::shapes::segment_clear_lipschitz(&f, a, f(a), b, f(b), 16)
     }
 
-    /// How many pieces [`ObstacleSet::segment_clear`] and
-    /// [`ObstacleSet::segment_min_clearance`] cut a segment of length `l` into: 1 unless
-    /// it spans more than four buckets.
+    /// How many pieces [`ObstacleSet::segment_clear`] cuts a segment of length `l` into:
+    /// 1 unless it spans more than four buckets.
     #[inline]
     fn pieces(&self, l: f64) -> usize {
         match &self.buckets {
@@ -556,11 +555,7 @@ impl<'a> ObstacleSet<'a> {
     /// ([`crate::shapes::segment_min_lipschitz`], within 1e-6 m). `+inf` with nothing
     /// to clear.
     pub fn segment_min_clearance(&self, a: P3, b: P3) -> f64 {
-        // In pieces when long (see `pieces`): the minimum over the pieces is the minimum.
-        let pieces = self.pieces(dist(a, b));
-        let mut best = (0..pieces)
-            .map(|k| self.shapes_min_clearance(piece_end(a, b, k, pieces), piece_end(a, b, k + 1, pieces)))
-            .fold(f64::INFINITY, f64::min);
+        let mut best = self.shapes_min_clearance(a, b);
         if let (Some(v), None) = (&self.voxels, self.field) {
             // Exact over the cell boxes near the segment, when they are few.
             let reach = best.min(self.other_clearance(a, f64::INFINITY)) + self.inflation + 1e-9;

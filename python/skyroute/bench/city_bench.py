@@ -369,6 +369,9 @@ def plot_growth(
         area = [y0 * (x / xs[0]) ** 2 for x in xs]
         ax.loglog(xs, line, "--", color="grey", label="∝ edge (route length)")
         ax.loglog(xs, area, ":", color="grey", label="∝ edge² (area)")
+        ax.set_xticks(xs)
+        ax.set_xticklabels([f"{x:g}" for x in xs])
+        ax.tick_params(axis="x", which="minor", labelbottom=False)
         ax.set_xlabel("world edge (km), 50 buildings per km²")
         ax.set_ylabel(label)
         ax.grid(True, which="both", alpha=0.3)
