@@ -92,9 +92,8 @@ def test_the_issue_world_is_a_memory_error_quickly() -> None:
     t = time.perf_counter()
     for planner in ("astar", "theta_star", "hybrid"):
         # The dense grid (auto plans a world this large on the sparse lattice).
-        grid = {} if planner == "hybrid" else {"grid": "dense"}
         with pytest.raises(skyroute.MemoryBudgetError) as e:
-            skyroute.plan(scn, planner, max_memory_mb=2000, **grid)
+            skyroute.plan(scn, planner, max_memory_mb=2000, grid="dense")
         assert e.value.field == "world.resolution"
         assert "296740963 nodes" in str(e.value)
     assert time.perf_counter() - t < 2.0

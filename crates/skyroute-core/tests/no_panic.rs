@@ -174,10 +174,8 @@ fn grid_sizes_are_checked_before_allocating() {
     let t = std::time::Instant::now();
     for planner in ["astar", "theta_star", "hybrid"] {
         let mut cfg = PlannerConfig { name: planner.into(), ..scn.planner.clone() };
-        if planner != "hybrid" {
-            // The dense grid: `grid = "auto"` plans a world this large on the sparse lattice.
-            cfg.params.insert("grid".into(), skyroute_core::params::ParamValue::Str("dense".into()));
-        }
+        // The dense grid: `grid = "auto"` plans a world this large on the sparse lattice.
+        cfg.params.insert("grid".into(), skyroute_core::params::ParamValue::Str("dense".into()));
         let e = planners::plan(&scn, &cfg).unwrap_err();
         let msg = e.to_string();
         assert!(matches!(e, Error::Memory { .. }), "{planner}: {msg}");
