@@ -222,7 +222,9 @@ NASTY = textwrap.dedent(
         lambda: skyroute.astar(big, (0, 0), (1, 1)),
         lambda: skyroute.astar(np.zeros((4, 4), bool), None, (1, 1)),
         lambda: skyroute.astar(np.zeros((4, 4), bool), (2**70, 0), (1, 1)),
-        lambda: skyroute.plan(skyroute.loads_scenario(BIG), "astar", max_memory_mb=4000, grid="dense"),
+        lambda: skyroute.plan(
+            skyroute.loads_scenario(BIG), "astar", max_memory_mb=4000, grid="dense"
+        ),
         lambda: skyroute.plan(
             skyroute.loads_scenario(BIG), "theta_star", max_memory_mb=4000, grid="dense"
         ),
