@@ -26,6 +26,7 @@ nav:
   - Maps and mission files: maps.md
   - Real places (GIS files): places.md
   - Online planning (Session, fly): session.md
+  - Kilometre scale: scale.md
   - Architecture: architecture.md
 markdown_extensions:
   - tables

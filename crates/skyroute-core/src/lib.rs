@@ -21,6 +21,7 @@
 
 #![deny(missing_docs)]
 
+pub mod city;
 pub mod constraints;
 pub mod cost;
 pub mod cost_edges;
@@ -41,6 +42,7 @@ pub mod resolved;
 pub mod scenario;
 pub mod search;
 pub mod session;
+pub mod shape_grid;
 // Being reworked on the `exact` branch (validity module): documented after that merge.
 pub mod sensing;
 // Being reworked on the `exact` branch (validity module): documented after that merge.

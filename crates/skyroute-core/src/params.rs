@@ -273,7 +273,8 @@ pub const HEURISTIC_WEIGHT: ParamSpec = ParamSpec {
     aliases: &[],
     kind: ParamKind::number(1.0, Range::at_least(1.0)),
     unit: "",
-    doc: "A*'s heuristic weight: f = g + w * h (1: optimal paths, more trades optimality for speed)",
+    doc: "A*'s heuristic weight: f = g + w * h (1: optimal paths, more trades optimality for speed; \
+          not given, the sparse lattice takes 1.01, docs/scale.md)",
 };
 
 /// `corner_cutting`: diagonal moves past blocked corners.
@@ -288,6 +289,54 @@ pub const CORNER_CUTTING: ParamSpec = ParamSpec {
 /// The grid-search parameters `astar` and the `hybrid`'s A* share (`theta_star` reads the
 /// weight; its links are any-angle, so corners are its link test's).
 pub const GRID_SEARCH_PARAMS: [ParamSpec; 2] = [HEURISTIC_WEIGHT, CORNER_CUTTING];
+
+/// `grid`: the lattice a grid search (`astar`, `theta_star`, the `hybrid`'s escapes) runs
+/// on, by name: the dense grid rasterised over the whole world, the sparse lattice
+/// evaluated on demand (`planners::sparse_lattice`), or the choice by the world's size.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GridChoice {
+    /// `"dense"`: the world rasterised at `world.resolution` before the search.
+    Dense,
+    /// `"sparse"`: lattice nodes evaluated and stored only when the search reaches them.
+    Sparse,
+    /// `"auto"` (the default): sparse on a large analytic world, else dense.
+    #[default]
+    Auto,
+}
+
+/// The names [`GridChoice`] reads, in its order.
+pub const GRID_CHOICES: [&str; 3] = ["dense", "sparse", "auto"];
+
+/// `grid`: the declaration [`GridChoice::read`] reads.
+pub const GRID: ParamSpec = ParamSpec {
+    name: "grid",
+    aliases: &[],
+    kind: ParamKind::Word { default: Fallback::Value("auto"), options: &GRID_CHOICES },
+    unit: "",
+    doc: "the lattice searched: dense (rasterised first), sparse (nodes evaluated on demand), \
+          auto (sparse above 2^20 nodes of an analytic world; docs/scale.md)",
+};
+
+impl GridChoice {
+    /// Reads `grid` from `r` (default `"auto"`); any other word is an error naming
+    /// `planner.params.grid`.
+    ///
+    /// ```
+    /// use skyroute_core::params::{GridChoice, ParamReader, ParamValue, Params};
+    /// let mut p = Params::new();
+    /// assert_eq!(GridChoice::read(&mut ParamReader::new(&p)).unwrap(), GridChoice::Auto);
+    /// p.insert("grid".into(), ParamValue::Str("octree".into()));
+    /// let e = GridChoice::read(&mut ParamReader::new(&p)).unwrap_err();
+    /// assert_eq!(e.to_string(), "planner.params.grid = \"octree\": must be one of dense, sparse, auto");
+    /// ```
+    pub fn read(r: &mut ParamReader) -> Result<Self> {
+        Ok(match r.word(&GRID)?.as_str() {
+            "dense" => GridChoice::Dense,
+            "sparse" => GridChoice::Sparse,
+            _ => GridChoice::Auto,
+        })
+    }
+}
 
 /// Reads parameters through their declarations: each value is looked up by its name or
 /// an alias, checked against its kind and range, and the defaults filled in; what was

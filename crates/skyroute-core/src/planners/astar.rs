@@ -12,7 +12,9 @@
 //! chain with the exact start and goal added at its ends.
 //!
 //! Parameters (`[planner.params]`): declared once, in [`PARAMS`] (the shared grid-search
-//! set and `allow_diagonal`), which validates them; `docs/planners/astar.md` lists them.
+//! set, `allow_diagonal` and `grid`: the dense grid, or the sparse lattice of
+//! [`super::sparse_lattice`] evaluated on demand, `auto` by the world's size), which
+//! validates them; `docs/planners/astar.md` lists them.
 //!
 //! Budgets: `planner.max_expansions` and `planner.deadline_s` end the search with status
 //! `timeout` and the partial path to the expanded node nearest the goal. No path at this
@@ -38,11 +40,12 @@
 //! ```
 
 use super::apf::ObstacleSet;
-use super::gridplan::{block_outside_band_until, connect_node, grid_inflation, planning_grid_within};
+use super::gridplan::{block_outside_band_until, connect_node, grid_inflation, planning_grid_within, use_sparse};
+use super::sparse_lattice::{self, SparseOptions};
 use crate::cost_edges::MissionCost;
 use crate::error::Result;
 use crate::geom::{polyline_length, P3};
-use crate::params::{ParamKind, ParamReader, ParamSpec, CORNER_CUTTING, HEURISTIC_WEIGHT};
+use crate::params::{GridChoice, ParamKind, ParamReader, ParamSpec, CORNER_CUTTING, GRID, HEURISTIC_WEIGHT};
 use crate::plan::{Event, EventKind, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
 use crate::search::{GridMap, GridSearch, GridSearchOptions, SearchStatus};
@@ -57,6 +60,9 @@ pub struct AstarParams {
     pub corner_cutting: bool,
     /// Allow diagonal moves (default true).
     pub allow_diagonal: bool,
+    /// The dense grid, the sparse lattice, or the choice by the world's size (default
+    /// auto).
+    pub grid: GridChoice,
 }
 
 /// `allow_diagonal`: diagonal moves (false: 4-/6-connected).
@@ -68,12 +74,12 @@ pub const ALLOW_DIAGONAL: ParamSpec = ParamSpec {
     doc: "allow diagonal moves (false: 4-/6-connected)",
 };
 
-/// A*'s parameters: the shared grid-search set and [`ALLOW_DIAGONAL`].
-pub const PARAMS: &[ParamSpec] = &[HEURISTIC_WEIGHT, CORNER_CUTTING, ALLOW_DIAGONAL];
+/// A*'s parameters: the shared grid-search set, [`ALLOW_DIAGONAL`] and [`GRID`].
+pub const PARAMS: &[ParamSpec] = &[HEURISTIC_WEIGHT, CORNER_CUTTING, ALLOW_DIAGONAL, GRID];
 
 impl Default for AstarParams {
     fn default() -> Self {
-        AstarParams { heuristic_weight: 1.0, corner_cutting: false, allow_diagonal: true }
+        AstarParams { heuristic_weight: 1.0, corner_cutting: false, allow_diagonal: true, grid: GridChoice::Auto }
     }
 }
 
@@ -84,8 +90,9 @@ impl AstarParams {
         let heuristic_weight = r.number(&HEURISTIC_WEIGHT)?;
         let corner_cutting = r.flag(&CORNER_CUTTING)?;
         let allow_diagonal = r.flag(&ALLOW_DIAGONAL)?;
+        let grid = GridChoice::read(&mut r)?;
         r.finish()?;
-        Ok(AstarParams { heuristic_weight, corner_cutting, allow_diagonal })
+        Ok(AstarParams { heuristic_weight, corner_cutting, allow_diagonal, grid })
     }
 }
 
@@ -98,6 +105,10 @@ pub fn plan(scn: &Scenario, cfg: &PlannerConfig) -> Result<Plan> {
 /// included; the memory budget the grid.
 pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Result<Plan, Stop> {
     let params = AstarParams::from_config(cfg)?;
+    if use_sparse(scn, params.grid)? {
+        let opts = SparseOptions { corner_cutting: params.corner_cutting, allow_diagonal: params.allow_diagonal };
+        return sparse_lattice::plan_within("astar", scn, cfg, limits, false, params.heuristic_weight, opts);
+    }
     let deadline = limits.deadline;
     let inflation = scn.uav.inflation();
     let grid_inflation = grid_inflation(&scn.world, inflation, params.corner_cutting);

@@ -78,16 +78,19 @@
 
 use super::apf::{ApfStepper, ObstacleSet, StepOutcome, VoxelSet};
 use super::apf_model::{self, Model};
-use super::gridplan::{block_outside_band_until, connect_node, grid_inflation, planning_grid_within};
+use super::gridplan::{block_outside_band_until, connect_node, grid_inflation, planning_grid_within, use_sparse};
+use super::sparse_lattice::{self, SparseOptions};
 use crate::cost_edges::MissionCost;
 use crate::error::{Error, Result};
 use crate::event::EventKind;
 use crate::geom::{dist, dot, sub, P3};
 use crate::grid::Grid;
-use crate::params::{select, Fallback, ParamKind, ParamReader, ParamSpec, Range, CORNER_CUTTING, HEURISTIC_WEIGHT};
+use crate::params::{
+    select, Fallback, GridChoice, ParamKind, ParamReader, ParamSpec, Range, CORNER_CUTTING, GRID, HEURISTIC_WEIGHT,
+};
 use crate::plan::{Event, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
-use crate::search::{GridMap, GridSearch, GridSearchOptions, SearchStatus};
+use crate::search::{GridMap, GridSearch, GridSearchOptions, SearchLimits, SearchStatus};
 use crate::sensing::{KnownGrid, KnownShapes};
 use crate::termination::{Deadline, Limits, Stop};
 use crate::world::World;
@@ -106,6 +109,8 @@ pub struct HybridParams {
     pub heuristic_weight: f64,
     /// A*'s corner rule.
     pub corner_cutting: bool,
+    /// The lattice of the A* escapes (`planners::sparse_lattice` when sparse).
+    pub grid: GridChoice,
 }
 
 /// `apf`: the field flown.
@@ -137,7 +142,7 @@ pub const D_EXIT: ParamSpec = ParamSpec {
 };
 
 /// The hybrid's own parameters (the APF model it flies reads the rest).
-pub const PARAMS: &[ParamSpec] = &[APF, MAX_ESCAPES, D_EXIT, HEURISTIC_WEIGHT, CORNER_CUTTING];
+pub const PARAMS: &[ParamSpec] = &[APF, MAX_ESCAPES, D_EXIT, HEURISTIC_WEIGHT, CORNER_CUTTING, GRID];
 
 impl HybridParams {
     /// Splits `cfg` into the hybrid's parameters and the APF model's configuration.
@@ -150,10 +155,11 @@ impl HybridParams {
         let d_exit = r.number_opt(&D_EXIT)?;
         let heuristic_weight = r.number(&HEURISTIC_WEIGHT)?;
         let corner_cutting = r.flag(&CORNER_CUTTING)?;
+        let grid = GridChoice::read(&mut r)?;
         r.finish()?;
         let mut rest = cfg.clone();
         rest.params.retain(|k, _| !crate::params::declares(PARAMS, k));
-        Ok((HybridParams { apf, max_escapes, d_exit, heuristic_weight, corner_cutting }, rest))
+        Ok((HybridParams { apf, max_escapes, d_exit, heuristic_weight, corner_cutting, grid }, rest))
     }
 }
 
@@ -357,6 +363,8 @@ struct Flight<'a> {
     /// The known grid, built at the first trap (a flight without traps never pays for
     /// rasterising the world) and then grown as obstacles are sensed.
     map: Option<KnownMap>,
+    /// The escapes search the sparse lattice (`grid`), never building the known grid.
+    sparse: bool,
     opts: GridSearchOptions,
     path: Vec<P3>,
     source: Vec<Source>,
@@ -534,10 +542,39 @@ impl<'a> Flight<'a> {
         Ok(Route::NoPath(why))
     }
 
-    /// A* from `from` to the goal on the known grid (built on first use).
+    /// A* from `from` to the goal on the known grid (built on first use), or on the
+    /// sparse lattice around the known shapes.
     fn route(&mut self, from: P3) -> Result<Route, Stop> {
         let t0 = Instant::now();
         let deadline = self.deadline;
+        if self.sparse {
+            let w = &self.scn.world;
+            let shapes: Vec<&crate::shapes::Shape> = match &self.sensed {
+                Some((k, _)) => k.order.iter().map(|&i| &w.obstacles[i]).collect(),
+                None => w.distinct_obstacles_until(&deadline)?.into_iter().map(|i| &w.obstacles[i]).collect(),
+            };
+            let opts = SparseOptions { corner_cutting: self.opts.corner_cutting, allow_diagonal: true };
+            let limits = SearchLimits {
+                heuristic_weight: self.opts.heuristic_weight,
+                max_expansions: self.opts.max_expansions,
+                deadline,
+            };
+            let out = match sparse_lattice::escape(self.scn, &shapes, from, opts, &limits)? {
+                None => Route::NoPath(format!("no free lattice node connects to {:?} or the goal", &from[..w.dim])),
+                Some(e) => {
+                    self.plan.stats.expansions += e.expansions;
+                    match e.status {
+                        SearchStatus::Found => Route::Found(e.points),
+                        SearchStatus::NoPath => Route::NoPath("A* finds no path on the sparse lattice".into()),
+                        SearchStatus::Budget => Route::Budget("max_expansions reached".into()),
+                        SearchStatus::Deadline => Route::Budget("deadline_s passed".into()),
+                    }
+                }
+            };
+            self.searches += 1;
+            self.route_s += t0.elapsed().as_secs_f64();
+            return Ok(out);
+        }
         if self.map.is_none() {
             let world = &self.scn.world;
             let mut g = if self.sensed.is_none() && self.voxels.is_none() {
@@ -760,9 +797,15 @@ pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Resu
             (known, Some((KnownShapes::new(n), range)), voxels)
         }
     };
+    let sparse = use_sparse(scn, hp.grid)?;
+    let heuristic_weight = if sparse && !cfg.params.contains_key(HEURISTIC_WEIGHT.name) {
+        sparse_lattice::SPARSE_HEURISTIC_WEIGHT
+    } else {
+        hp.heuristic_weight
+    };
     let opts = GridSearchOptions {
         corner_cutting: hp.corner_cutting,
-        heuristic_weight: hp.heuristic_weight,
+        heuristic_weight,
         max_expansions: cfg.max_expansions,
         deadline_s: cfg.deadline_s,
     };
@@ -779,6 +822,7 @@ pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Resu
         grid_inflation: grid_infl,
         cost_world,
         map: None,
+        sparse,
         opts,
         path: vec![scn.start],
         source: vec![Source::Apf],

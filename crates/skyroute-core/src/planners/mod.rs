@@ -31,6 +31,7 @@ pub mod field;
 pub mod gridplan;
 pub mod hybrid;
 pub mod post;
+pub mod sparse_lattice;
 pub mod theta_star;
 
 /// The planner names a scenario, `skyroute.plan(..., planner=...)` and the CLI accept.
@@ -69,7 +70,10 @@ pub fn plan_timed(scn: &Scenario, cfg: &PlannerConfig, stages: Option<&mut Stage
     let limits = cfg.limits()?;
     scn.validate_obstacles()?;
     scn.validate_endpoints()?;
-    check_memory(scn, &cfg.name, &limits.memory)?;
+    // The sparse lattice holds only the nodes a search touches (its budget caps them).
+    if !gridplan::config_uses_sparse(scn, cfg)? {
+        check_memory(scn, &cfg.name, &limits.memory)?;
+    }
     let t0 = Instant::now();
     let (cfg, opts) = post::split_options(cfg)?;
     let plan = post::with_entry_leg(scn, &opts, |s| run_within(s, &cfg, &limits))?;
@@ -130,8 +134,12 @@ pub fn grid_bytes_per_node(name: &str) -> u64 {
 pub fn check_memory(scn: &Scenario, name: &str, budget: &MemoryBudget) -> Result<()> {
     let per_node = grid_bytes_per_node(name);
     if per_node > 0 {
-        let (size, _) = Grid::lattice(&scn.world)?;
-        let nodes = node_count(scn.world.dim, size).unwrap_or(usize::MAX) as u128;
+        // Beyond `Grid::lattice`'s 2e9 nodes (a world only the sparse lattice plans), the
+        // count from the bounds: still the memory error, naming the nodes and the bytes.
+        let nodes = match Grid::lattice(&scn.world) {
+            Ok((size, _)) => node_count(scn.world.dim, size).unwrap_or(usize::MAX) as u128,
+            Err(_) => gridplan::dense_nodes(&scn.world),
+        };
         budget.check(
             "world.resolution",
             &format!("the {name} planning grid with its search buffers"),

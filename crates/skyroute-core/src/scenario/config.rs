@@ -102,13 +102,24 @@ pub struct RandomSpec {
     pub seed: u64,
     /// How many obstacles to place.
     pub count: usize,
-    /// circle | sphere | hemisphere | cylinder
+    /// circle | sphere | hemisphere | cylinder | city ([`crate::city`])
     pub kind: String,
-    /// `[min, max]` radius, uniform.
+    /// `[min, max]` radius, uniform (not used by `city`).
+    #[serde(default)]
     pub radius: [f64; 2],
     /// No obstacle surface within this distance of the start or the goal.
     #[serde(default)]
     pub keep_clear: f64,
-    /// `[min, max]` height of cylinders (default: the world's height).
+    /// `[min, max]` height of cylinders (default: the world's height), of a city's
+    /// buildings above the ground (default `[10, 120]`).
     pub height: Option<[f64; 2]>,
+    /// city: `[min, max]` footprint edge, metres (default `[10, 40]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub footprint: Option<[f64; 2]>,
+    /// city: `"scattered"` (default) or `"grid"` (a street grid).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub layout: Option<String>,
+    /// city: street width of the grid layout, metres (default 12).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub street_m: Option<f64>,
 }

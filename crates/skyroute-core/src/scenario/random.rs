@@ -24,11 +24,31 @@ impl Scenario {
         let dim = self.world.dim;
         let b = self.world.bounds;
         let f = "world.random";
+        if spec.kind == "city" {
+            let layout = match spec.layout.as_deref().unwrap_or("scattered") {
+                "scattered" => crate::city::Layout::Scattered,
+                "grid" => crate::city::Layout::Grid,
+                other => return Err(Error::invalid(format!("{f}.layout"), other, "must be scattered or grid")),
+            };
+            let city = crate::city::CitySpec {
+                seed: spec.seed,
+                count: spec.count,
+                footprint: spec.footprint.unwrap_or([10.0, 40.0]),
+                height: spec.height.unwrap_or([10.0, 120.0]),
+                layout,
+                street_m: spec.street_m.unwrap_or(12.0),
+            };
+            let clear = spec.keep_clear + self.uav.inflation();
+            let keep = [(self.start, clear), (self.goal, clear)];
+            let b = self.world.bounds;
+            self.world.obstacles.extend(crate::city::city(&city, b, dim, self.world.terrain.as_ref(), &keep)?);
+            return Ok(());
+        }
         if !["circle", "sphere", "hemisphere", "cylinder"].contains(&spec.kind.as_str()) {
             return Err(Error::invalid(
                 format!("{f}.kind"),
                 &spec.kind,
-                "must be circle, sphere, hemisphere or cylinder",
+                "must be circle, sphere, hemisphere, cylinder or city",
             ));
         }
         check_positive(&format!("{f}.radius[0]"), spec.radius[0])?;

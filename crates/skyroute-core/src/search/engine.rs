@@ -285,6 +285,21 @@ impl Nodes {
         self.0.len()
     }
 
+    /// Grows to at least `n` records (doubling; the new ones untouched), for a lazy
+    /// graph whose ids appear as the search goes ([`Graph::GROWS`]).
+    #[cold]
+    fn grow(&mut self, n: usize) {
+        let m = n.max(2 * self.0.len()).max(1024);
+        self.0.resize(m, [0u64; 2]);
+    }
+
+    /// The stamp of `i`, or 0 (untouched) beyond the records (a lazy graph's node not yet
+    /// reached).
+    #[inline]
+    fn stamp_or_untouched(&self, i: u32) -> u32 {
+        self.0.get(i as usize).map_or(0, |r| (r[1] >> 32) as u32)
+    }
+
     #[inline(always)]
     fn stamp(&self, i: u32) -> u32 {
         (self.0[i as usize][1] >> 32) as u32
@@ -396,7 +411,9 @@ impl AStar {
                 if p != NO_PARENT && !graph.visible(p, node) {
                     // The assumed link is blocked: take the best expanded neighbour whose
                     // link is visible.
-                    match best_visible_link(graph, node, |nb| (nodes.stamp(nb) == closed).then(|| nodes.g(nb))) {
+                    match best_visible_link(graph, node, |nb| {
+                        (nodes.stamp_or_untouched(nb) == closed).then(|| nodes.g(nb))
+                    }) {
                         Some((g, nb)) => nodes.set(node, open, g, nb),
                         None => {
                             // Unseen again: a later expansion may reach it by another link.
@@ -431,6 +448,9 @@ impl AStar {
             let grand = if G::ANY_ANGLE { nodes.parent(node) } else { NO_PARENT };
             let from_parent = if G::USES_PARENT { nodes.parent(node) } else { NO_PARENT };
             graph.successors_hinted(node, from_parent, |succ, c, hint| {
+                if G::GROWS && succ as usize >= nodes.len() {
+                    nodes.grow(succ as usize + 1);
+                }
                 let st = nodes.stamp(succ);
                 if st == closed {
                     return;

@@ -25,6 +25,7 @@ pub mod jps;
 pub mod lattice;
 mod links;
 pub mod searcher;
+pub mod sparse;
 
 pub use algorithm::GridAlgorithm;
 pub use cell_costs::CellCosts;
