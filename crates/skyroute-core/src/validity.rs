@@ -484,6 +484,61 @@ impl<'a> ObstacleSet<'a> {
     }
 }
 
+/// The exact clearance of each of `points` in `world` (the signed distance to the nearest
+/// obstacle surface, no inflation: what [`World::clearance`] gives one point), through
+/// the bucket index built once for all of them: a query looks at the shapes within a
+/// reach that doubles until the nearest is inside it, so it visits the shapes near its
+/// point, not every shape of the world (`Scenario.clearance_at` on an array).
+///
+/// ```
+/// use skyroute_core::shapes::Shape;
+/// use skyroute_core::validity::clearances;
+/// use skyroute_core::world::World;
+/// let mut w = World::empty(2, [[0.0, 1000.0], [0.0, 1000.0], [0.0, 0.0]], 1.0);
+/// for i in 0..100 {
+///     w.obstacles.push(Shape::Circle { center: [10.0 * i as f64, 500.0, 0.0], radius: 1.0 });
+/// }
+/// let pts = [[500.0, 503.0, 0.0], [500.0, 500.0, 0.0], [500.0, 900.0, 0.0]];
+/// let c = clearances(&w, &pts);
+/// assert!((c[0] - 2.0).abs() < 1e-12 && (c[1] + 1.0).abs() < 1e-12);
+/// assert_eq!(c.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+///            pts.iter().map(|&p| w.clearance(p).to_bits()).collect::<Vec<_>>());
+/// ```
+pub fn clearances(world: &World, points: &[P3]) -> Vec<f64> {
+    let mut set = ObstacleSet::empty(world.dim, 0.0);
+    for i in world.distinct_obstacles() {
+        set.push(&world.obstacles[i]);
+    }
+    if set.len() >= 32 {
+        set.build_index();
+    }
+    let start = set.buckets.as_ref().map_or(f64::INFINITY, |b| 0.5 * b.cell);
+    let span = (0..world.dim).map(|k| world.bounds[k][1] - world.bounds[k][0]).fold(0.0, f64::max);
+    points
+        .iter()
+        .map(|&p| {
+            let mut cap = start;
+            let mut d = loop {
+                let d = set.clearance(p, cap);
+                // Below the cap: the nearest shape's box was within reach, so d is exact.
+                if d < cap || !cap.is_finite() {
+                    break d;
+                }
+                cap = if cap > 4.0 * span { f64::INFINITY } else { 2.0 * cap };
+            };
+            if d < 0.0 {
+                // Inside: the deepest of the shapes holding `p` (the box bound that prunes
+                // the search outside is no bound on a depth).
+                set.candidates(p, 0.0, |i| d = d.min(set.shapes[i].signed_distance(p, set.dim).0));
+            }
+            match &world.map {
+                Some(m) => d.min(m.surface_distance(p)),
+                None => d,
+            }
+        })
+        .collect()
+}
+
 /// The end of piece `j` of `n` equal pieces of `a`-`b` (`a` and `b` themselves at the ends).
 #[inline]
 fn piece_end(a: P3, b: P3, j: usize, n: usize) -> P3 {
@@ -517,6 +572,35 @@ pub fn path_min_clearance(obstacles: &ObstacleSet, path: &[P3]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The indexed clearances of many points are the full scan's ([`World::clearance`]),
+    /// to the bit: inside, near and far from 3,000 shapes of mixed kinds, in 3D.
+    #[test]
+    fn indexed_clearances_are_the_full_scan() {
+        let mut w = World::empty(3, [[0.0, 500.0], [0.0, 500.0], [0.0, 100.0]], 1.0);
+        let mut x = 987654321u64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x % 1_000_000) as f64 / 1_000_000.0
+        };
+        for i in 0..3000 {
+            let c = [next() * 500.0, next() * 500.0, next() * 60.0];
+            let r = 0.5 + 4.0 * next();
+            w.obstacles.push(match i % 4 {
+                0 => Shape::Sphere { center: c, radius: r },
+                1 => Shape::Cylinder { center: [c[0], c[1], 0.0], radius: r, height: 10.0 + c[2] },
+                2 => Shape::Box { min: [c[0], c[1], 0.0], max: [c[0] + r, c[1] + 2.0 * r, c[2] + 1.0] },
+                _ => Shape::Circle { center: c, radius: r },
+            });
+        }
+        let pts: Vec<P3> = (0..2000).map(|_| [next() * 520.0 - 10.0, next() * 520.0 - 10.0, next() * 100.0]).collect();
+        let fast = clearances(&w, &pts);
+        for (p, c) in pts.iter().zip(&fast) {
+            assert_eq!(c.to_bits(), w.clearance(*p).to_bits(), "{p:?}");
+        }
+    }
 
     /// The indexed segment clearance (the buckets near the segment first) is the full
     /// scan's, to the bit.

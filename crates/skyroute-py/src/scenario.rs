@@ -333,7 +333,8 @@ impl PyScenario {
             let dim = self.inner.world.dim;
             let world = &self.inner.world;
             let out = py.detach(|| {
-                pts.iter().map(|p| world.clearance(if dim == 2 { [p[0], p[1], 0.0] } else { *p })).collect::<Vec<f64>>()
+                let pts: Vec<[f64; 3]> = pts.iter().map(|p| if dim == 2 { [p[0], p[1], 0.0] } else { *p }).collect();
+                skyroute_core::validity::clearances(world, &pts)
             });
             return Ok(Array1::from(out).into_pyarray(py).into_any());
         };

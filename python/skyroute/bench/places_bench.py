@@ -6,9 +6,12 @@ height rules and the core's own validation of every polygon). Prints the times.
 
     python -m skyroute.bench.places_bench --buildings 50000 --size-m 10000 --dem-m 30
 
+It also times ``--queries`` clearance queries (one array call of
+``Scenario.clearance_at``) and one ``--planner`` plan corner to corner over that world.
+
 Needs the ``gis`` extra. A benchmark, not a timed test.
 
->>> main(["--buildings", "50", "--size-m", "400", "--dem-m", "20", "--quiet"])
+>>> main(["--buildings", "50", "--size-m", "400", "--dem-m", "20", "--queries", "10", "--quiet"])
 0
 """
 
@@ -94,6 +97,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--size-m", type=float, default=10_000.0)
     ap.add_argument("--dem-m", type=float, default=0.0, help="DEM cell (m); 0: no terrain")
     ap.add_argument("--resolution", type=float, default=30.0, help="the world's grid (m)")
+    ap.add_argument("--queries", type=int, default=100_000, help="clearance queries timed")
+    ap.add_argument("--planner", default="theta_star", help="the plan timed over the world")
     ap.add_argument("--quiet", action="store_true")
     a = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as d:
@@ -125,11 +130,25 @@ h_max_agl = 120.0
         t = time.perf_counter()
         scn = skyroute.loads_scenario(text, base_dir=folder)
         t_load = time.perf_counter() - t
+    # Clearance queries: one array call (the core's bucket index, no GIL).
+    rng = np.random.default_rng(2)
+    pts = np.column_stack(
+        [rng.uniform(-half, half, a.queries), rng.uniform(-half, half, a.queries)]
+        + [rng.uniform(0.0, 200.0, a.queries)]
+    )
+    t = time.perf_counter()
+    scn.clearance_at(pts)
+    t_query = (time.perf_counter() - t) / a.queries
+    t = time.perf_counter()
+    plan = skyroute.plan(scn, a.planner)
+    t_plan = time.perf_counter() - t
     if not a.quiet:
         print(
             f"{len(scn.obstacles)} polygons over {a.size_m:g} m"
             + (f" on a {a.dem_m:g} m DEM" if a.dem_m else "")
-            + f": loaded in {t_load:.2f} s (files written in {t_write:.2f} s)"
+            + f": loaded in {t_load:.2f} s (files written in {t_write:.2f} s); "
+            f"{a.queries} clearance queries at {1e6 * t_query:.2f} us each; "
+            f"{a.planner} corner to corner: {plan.status}, {plan.length:.0f} m in {t_plan:.2f} s"
         )
     return 0
 
