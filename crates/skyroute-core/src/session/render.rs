@@ -144,16 +144,13 @@ fn in_polygon(v: &[[f64; 2]], x: f64, y: f64) -> bool {
     inside
 }
 
-/// The polygon extruded from below up to `height` (`None`: every height).
-fn prism(o: P3, d: P3, v: &[[f64; 2]], height: Option<f64>) -> Option<f64> {
-    let top = height.unwrap_or(f64::INFINITY);
-    if o[2] <= top && in_polygon(v, o[0], o[1]) {
-        return Some(0.0);
-    }
+/// The first hit of the ray on the vertical walls over the edges of `ring`, between
+/// heights `z_lo` and `z_hi`.
+fn wall_hit(o: P3, d: P3, ring: &[[f64; 2]], z_lo: f64, z_hi: f64) -> Option<f64> {
     let mut best: Option<f64> = None;
-    let n = v.len();
+    let n = ring.len();
     for i in 0..n {
-        let (a, b) = (v[i], v[(i + 1) % n]);
+        let (a, b) = (ring[i], ring[(i + 1) % n]);
         let e = [b[0] - a[0], b[1] - a[1]];
         let den = d[0] * e[1] - d[1] * e[0];
         if den.abs() < 1e-15 {
@@ -162,10 +159,21 @@ fn prism(o: P3, d: P3, v: &[[f64; 2]], height: Option<f64>) -> Option<f64> {
         let w = [a[0] - o[0], a[1] - o[1]];
         let t = (w[0] * e[1] - w[1] * e[0]) / den;
         let s = (w[0] * d[1] - w[1] * d[0]) / den;
-        if t >= 0.0 && (0.0..=1.0).contains(&s) && o[2] + t * d[2] <= top {
+        let z = o[2] + t * d[2];
+        if t >= 0.0 && (0.0..=1.0).contains(&s) && z >= z_lo && z <= z_hi {
             best = min_opt(best, Some(t));
         }
     }
+    best
+}
+
+/// The polygon extruded from below up to `height` (`None`: every height).
+fn prism(o: P3, d: P3, v: &[[f64; 2]], height: Option<f64>) -> Option<f64> {
+    let top = height.unwrap_or(f64::INFINITY);
+    if o[2] <= top && in_polygon(v, o[0], o[1]) {
+        return Some(0.0);
+    }
+    let mut best = wall_hit(o, d, v, f64::NEG_INFINITY, top);
     if let Some(h) = height {
         if d[2] != 0.0 {
             let t = (h - o[2]) / d[2];
@@ -185,24 +193,9 @@ fn slab(o: P3, d: P3, v: &[[f64; 2]], holes: &[Vec<[f64; 2]>], floor: f64, ceili
     if o[2] >= floor && o[2] <= ceiling && inside(o[0], o[1]) {
         return Some(0.0);
     }
-    let mut best: Option<f64> = None;
-    for ring in std::iter::once(v).chain(holes.iter().map(|h| h.as_slice())) {
-        let n = ring.len();
-        for i in 0..n {
-            let (a, b) = (ring[i], ring[(i + 1) % n]);
-            let e = [b[0] - a[0], b[1] - a[1]];
-            let den = d[0] * e[1] - d[1] * e[0];
-            if den.abs() < 1e-15 {
-                continue;
-            }
-            let w = [a[0] - o[0], a[1] - o[1]];
-            let t = (w[0] * e[1] - w[1] * e[0]) / den;
-            let s = (w[0] * d[1] - w[1] * d[0]) / den;
-            let z = o[2] + t * d[2];
-            if t >= 0.0 && (0.0..=1.0).contains(&s) && z >= floor && z <= ceiling {
-                best = min_opt(best, Some(t));
-            }
-        }
+    let mut best = wall_hit(o, d, v, floor, ceiling);
+    for h in holes {
+        best = min_opt(best, wall_hit(o, d, h, floor, ceiling));
     }
     if d[2] != 0.0 {
         for z in [floor, ceiling] {
