@@ -267,3 +267,36 @@ goal = [95, 95, 60]
     assert ob["ceiling"] == pytest.approx(1500 * 0.3048 - ORIGIN[2])
     with pytest.raises(skyroute.InvalidValueError, match=r"world\.obstacles\[0\]\.floor_ref"):
         skyroute.loads_scenario(text.replace('floor_ref = "agl"', 'floor_ref = "qfe"'))
+
+
+@pytest.mark.parametrize("obstacles", ["3.0", "-2086204024495025275", '"x"'])
+def test_obstacles_that_are_no_list_are_the_loaders_typed_error(obstacles):
+    # make fuzz (seed 19, inputs 15777 and 297754): the inline-slab pass iterated a number.
+    text = f"""
+[world]
+bounds = [[0, 10], [0, 10], [0, 20]]
+obstacles = {obstacles}
+[mission]
+start = [1, 1, 5]
+goal = [9, 9, 5]
+"""
+    with pytest.raises(skyroute.ScenarioError):
+        skyroute.loads_scenario(text, "toml")
+
+
+def test_a_subnormal_terrain_resolution_is_a_typed_error_not_an_overflow(tmp_path):
+    # make fuzz (seed 19, input 244982): 5e-324 made the node count infinite.
+    np = pytest.importorskip("numpy")
+    np.save(tmp_path / "h.npy", np.zeros((3, 3)))
+    text = """
+[world]
+bounds = [[0, 10], [0, 10], [0, 20]]
+[world.terrain]
+file = "h.npy"
+resolution = 5e-324
+[mission]
+start = [1, 1, 5]
+goal = [9, 9, 5]
+"""
+    with pytest.raises(skyroute.SkyrouteError, match="world.terrain.resolution"):
+        skyroute.loads_scenario(text, "toml", base_dir=tmp_path)

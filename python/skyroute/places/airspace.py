@@ -246,31 +246,48 @@ def resolve_inline_slabs(raw: dict[str, Any], terrain: Any) -> int:
     >>> resolve_inline_slabs(raw, None), raw["world"]["obstacles"][0]
     (1, {'kind': 'slab', 'vertices': [[0, 0], [5, 0], [5, 5]], 'floor': 30.0, 'ceiling': 200.0})
     """
-    from skyroute.errors import InvalidValueError
-    from skyroute.places.common import lonlat_of_enu, origin_required
-    from skyroute.places.vector import _ground_range, _world_z
-
     world = raw.get("world") or {}
-    obstacles = world.get("obstacles") or []
+    obstacles = world.get("obstacles") if isinstance(world, dict) else None
+    if not isinstance(obstacles, list):
+        return 0  # absent, or not a list: the core's loader names the field
     t = world.get("terrain")
     if terrain is None and isinstance(t, dict) and isinstance(t.get("heights"), list):
+        terrain = _inline_terrain(world, t)
+    return _resolve_slabs(raw, obstacles, terrain)
+
+
+def _inline_terrain(world: dict[str, Any], t: dict[str, Any]) -> Any:
+    """The inline heights of ``[world.terrain]`` as a terrain report, for the ground under
+    a slab; ``None`` when they are malformed (the core's loader then names the field)."""
+    try:
         # Inline heights (the core's own table): the same grid, for the ground under a slab.
         from skyroute.places.report import TerrainReport
 
         b = world.get("bounds") or [[0, 0], [0, 0]]
         h = np.asarray(t["heights"], dtype=np.float64)
-        if h.ndim == 2 and min(h.shape) >= 2:
-            res = float(t.get("resolution", world.get("resolution", 1.0)))
-            terrain = TerrainReport(
-                ["inline"],
-                res,
-                h.shape,
-                0,
-                float(h.min()),
-                float(h.max()),
-                h,
-                (float(b[0][0]), float(b[1][0])),
-            )
+        if h.ndim != 2 or min(h.shape) < 2 or not np.isfinite(h).all():
+            return None
+        res = float(t.get("resolution", world.get("resolution", 1.0)))
+        return TerrainReport(
+            ["inline"],
+            res,
+            h.shape,
+            0,
+            float(h.min()),
+            float(h.max()),
+            h,
+            (float(b[0][0]), float(b[1][0])),
+        )
+    except (TypeError, ValueError, IndexError, KeyError):
+        return None
+
+
+def _resolve_slabs(raw: dict[str, Any], obstacles: list[Any], terrain: Any) -> int:
+    """The loop of :func:`resolve_inline_slabs` over the inline obstacles."""
+    from skyroute.errors import InvalidValueError
+    from skyroute.places.common import lonlat_of_enu, origin_required
+    from skyroute.places.vector import _ground_range, _world_z
+
     n = 0
     for i, ob in enumerate(obstacles):
         if not isinstance(ob, dict) or not ({"floor_ref", "ceiling_ref"} & ob.keys()):
@@ -301,8 +318,15 @@ def resolve_inline_slabs(raw: dict[str, Any], terrain: Any) -> int:
             if ref == "local" and alt[1] is None:
                 alt = (alt[0], "local")
             alts.append((alt[0], alt[1] or ref))
-        verts = np.asarray(ob.get("vertices") or [[0.0, 0.0]], dtype=np.float64)
-        xs, ys = verts[:, 0], verts[:, 1]
+        try:
+            verts = np.asarray(ob.get("vertices") or [[0.0, 0.0]], dtype=np.float64)
+            xs, ys = verts[:, 0], verts[:, 1]
+        except (TypeError, ValueError, IndexError):
+            raise InvalidValueError(
+                f"{f}.vertices: expected a list of [x, y] points",
+                field=f"{f}.vertices",
+                value=repr(ob.get("vertices"))[:200],
+            ) from None
         bounds = (float(xs.min()), float(ys.min()), float(xs.max()), float(ys.max()))
         ground = _ground_range(terrain, bounds)
         world_z = _world_z(raw)

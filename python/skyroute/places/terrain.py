@@ -64,13 +64,16 @@ def _grid(
     raw: dict[str, Any], res: float
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     x0, y0, x1, y1 = world_rect(raw)
-    # The core's node count: floor(extent / res + 1e-9) + 1 along each axis.
-    nx = int(np.floor((x1 - x0) / res + 1e-9)) + 1
-    ny = int(np.floor((y1 - y0) / res + 1e-9)) + 1
-    if nx * ny > MAX_NODES:
+    # The core's node count: floor(extent / res + 1e-9) + 1 along each axis (a
+    # resolution so small that the count overflows a float is over the limit too).
+    fx, fy = (x1 - x0) / res + 1e-9, (y1 - y0) / res + 1e-9
+    big = not (np.isfinite(fx) and np.isfinite(fy)) or fx * fy > MAX_NODES
+    nx = int(np.floor(fx)) + 1 if not big else 0
+    ny = int(np.floor(fy)) + 1 if not big else 0
+    if big or nx * ny > MAX_NODES:
         raise InvalidValueError(
-            f"world.terrain.resolution = {res}: {nx} x {ny} height nodes, over the "
-            f"loader's {MAX_NODES}; use a coarser resolution",
+            f"world.terrain.resolution = {res}: {fx + 1:.4g} x {fy + 1:.4g} height nodes, "
+            f"over the loader's {MAX_NODES}; use a coarser resolution",
             field="world.terrain.resolution",
             value=str(res),
         )

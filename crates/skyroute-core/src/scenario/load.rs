@@ -403,12 +403,25 @@ fn parse_obstacle(o: &RawObstacle, f: &str, dim: usize, bounds: &[[f64; 2]; 3]) 
     Ok(shape)
 }
 
+/// The most height nodes a terrain may have (4e9: 32 GB of heights).
+pub const MAX_TERRAIN_NODES: f64 = 4.0e9;
+
 fn parse_terrain(t: &RawTerrain, bounds: &[[f64; 2]; 3], dim: usize, base_dir: Option<&Path>) -> Result<Terrain> {
     let f = "world.terrain";
     if dim != 3 {
         return Err(Error::invalid(f, "given", "a terrain needs a 3D world"));
     }
     let res = check_positive(&format!("{f}.resolution"), t.resolution)?;
+    // The grid the bounds ask for, before any file is read: a resolution so fine that
+    // the node count overflows (a subnormal one makes it infinite) is refused by name.
+    let nodes = ((bounds[0][1] - bounds[0][0]) / res + 1.0) * ((bounds[1][1] - bounds[1][0]) / res + 1.0);
+    if !(nodes <= MAX_TERRAIN_NODES) {
+        return Err(Error::invalid(
+            format!("{f}.resolution"),
+            res,
+            format!("gives {nodes:.3e} height nodes over the world's bounds (at most {MAX_TERRAIN_NODES:.0e})"),
+        ));
+    }
     let origin = [bounds[0][0], bounds[1][0]];
     let terrain = match (&t.heights, &t.file) {
         (Some(rows), None) => Terrain::from_rows(origin, res, rows)?,
