@@ -415,7 +415,7 @@ fn parse_terrain(t: &RawTerrain, bounds: &[[f64; 2]; 3], dim: usize, base_dir: O
     // The grid the bounds ask for, before any file is read: a resolution so fine that
     // the node count overflows (a subnormal one makes it infinite) is refused by name.
     let nodes = ((bounds[0][1] - bounds[0][0]) / res + 1.0) * ((bounds[1][1] - bounds[1][0]) / res + 1.0);
-    if !(nodes <= MAX_TERRAIN_NODES) {
+    if nodes.is_nan() || nodes > MAX_TERRAIN_NODES {
         return Err(Error::invalid(
             format!("{f}.resolution"),
             res,
