@@ -441,11 +441,10 @@ fn box_edt(
         let stride = strides[axis];
         let mut line = vec![0.0; len];
         let mut out = vec![0.0; len];
-        // Every line along `axis`: start indices are the nodes with coordinate 0 on it.
-        for start in 0..n {
-            if (start / stride) % len != 0 {
-                continue;
-            }
+        // Every line along `axis`: its start is a node with coordinate 0 on it, index
+        // `lo + stride * len * hi` (`lo` below the axis' stride), enumerated directly (a
+        // scan of every node for them would run unchecked between two ticks).
+        for start in (0..n / (stride * len)).flat_map(|hi| (0..stride).map(move |lo| lo + stride * len * hi)) {
             ticker.tick("building the distance field")?;
             for (j, l) in line.iter_mut().enumerate() {
                 *l = a[start + j * stride];

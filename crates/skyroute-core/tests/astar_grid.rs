@@ -230,6 +230,7 @@ fn reused_buffers_give_identical_results() {
             heuristic_weight: if rng.random_bool(0.3) { 1.5 } else { 1.0 },
             max_expansions: if rng.random_bool(0.2) { Some(40) } else { None },
             deadline_s: None,
+            until: None,
         };
         queries.push((m, a, b, opts));
     }

@@ -197,7 +197,7 @@ fn options(
     deadline_s: Option<f64>,
 ) -> PyResult<GridSearchOptions> {
     let max_expansions = convert::count_arg(py, "max_expansions", max_expansions)?;
-    let opts = GridSearchOptions { corner_cutting: false, heuristic_weight, max_expansions, deadline_s };
+    let opts = GridSearchOptions { corner_cutting: false, heuristic_weight, max_expansions, deadline_s, until: None };
     opts.validate().map_err(|e| errors::to_py(py, e))?;
     Ok(opts)
 }

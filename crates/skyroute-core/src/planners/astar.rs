@@ -135,6 +135,7 @@ pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Resu
         heuristic_weight: params.heuristic_weight,
         max_expansions: cfg.max_expansions,
         deadline_s: deadline.remaining_s(),
+        until: Some(deadline),
     };
     let mut search = GridSearch::for_map(&map);
     let found = map.astar_moves(s, g, &opts, params.allow_diagonal, &cost, &mut search)?;

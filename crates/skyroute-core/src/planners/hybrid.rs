@@ -607,8 +607,9 @@ impl<'a> Flight<'a> {
         let remaining = self.deadline.remaining_s();
         let out = match self.map.as_mut() {
             Some(map) => {
-                // Each search gets what is left of the flight's deadline.
+                // Each search is bounded by the flight's own deadline (what is left of it).
                 map.opts.deadline_s = remaining;
+                map.opts.until = Some(self.deadline);
                 map.route(self.scn, &self.cost_world, &self.known, from, &mut self.plan.stats.expansions, &deadline)?
             }
             None => Route::NoPath("no known grid".into()),
@@ -808,6 +809,7 @@ pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Resu
         heuristic_weight,
         max_expansions: cfg.max_expansions,
         deadline_s: cfg.deadline_s,
+        until: None,
     };
     let mut cost_world = world.clone();
     cost_world.obstacles.clear();

@@ -24,11 +24,20 @@ pub struct GridSearchOptions {
     pub max_expansions: Option<u64>,
     /// Wall-clock deadline in seconds (`None`: none); must be > 0.
     pub deadline_s: Option<f64>,
+    /// A deadline already running (a planner's run), which bounds the search instead of
+    /// `deadline_s` counted from the search's start (so the time spent before it counts).
+    pub until: Option<Deadline>,
 }
 
 impl Default for GridSearchOptions {
     fn default() -> Self {
-        GridSearchOptions { corner_cutting: false, heuristic_weight: 1.0, max_expansions: None, deadline_s: None }
+        GridSearchOptions {
+            corner_cutting: false,
+            heuristic_weight: 1.0,
+            max_expansions: None,
+            deadline_s: None,
+            until: None,
+        }
     }
 }
 
@@ -51,7 +60,7 @@ impl GridSearchOptions {
         SearchLimits {
             heuristic_weight: self.heuristic_weight,
             max_expansions: self.max_expansions,
-            deadline: Deadline::from_secs(self.deadline_s),
+            deadline: self.until.unwrap_or_else(|| Deadline::from_secs(self.deadline_s)),
         }
     }
 }
