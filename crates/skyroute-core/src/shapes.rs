@@ -455,10 +455,26 @@ impl Shape {
     /// ```
     pub fn segment_clear(&self, a: P3, b: P3, inflation: f64, dim: usize) -> bool {
         if let Some(pieces) = self.convex_pieces() {
-            // Exact: the segment keeps `inflation >= 0` from the union of the closed
-            // convex pieces exactly when it keeps it from each.
-            return inflation >= 0.0 && pieces.iter().all(|s| s.segment_clear(a, b, inflation, dim));
+            // Exact: the segment keeps `inflation > 0` from the union of the closed
+            // convex pieces exactly when it keeps it from each. A piece is tested whole,
+            // never cut again (a degenerate piece is not convex by `is_convex`, and
+            // cutting it again would recurse without end). At `inflation = 0` touching
+            // each piece is allowed but running along a side two pieces share is inside
+            // the union: then the certified test on the whole shape's distance decides.
+            if inflation > 0.0 {
+                return pieces.iter().all(|s| s.segment_clear_whole(a, b, inflation, dim));
+            }
+            if inflation < 0.0 || !pieces.iter().all(|s| s.segment_clear_whole(a, b, 0.0, dim)) {
+                return false;
+            }
+            let f = |p: P3| self.signed_distance(p, dim).0;
+            return segment_clear_lipschitz(&f, a, f(a), b, f(b), 16);
         }
+        self.segment_clear_whole(a, b, inflation, dim)
+    }
+
+    /// [`Shape::segment_clear`] on the shape as one piece.
+    fn segment_clear_whole(&self, a: P3, b: P3, inflation: f64, dim: usize) -> bool {
         let d = sub(b, a);
         let at = |t: f64| crate::geom::lerp(a, b, t);
         // The value and the slope (d/dt) of f(t) = signed distance - inflation.
@@ -530,14 +546,20 @@ impl Shape {
     pub fn segment_min_distance(&self, a: P3, b: P3, dim: usize) -> f64 {
         if let Some(pieces) = self.convex_pieces() {
             // Outside the union, its distance is the smallest of the pieces' (exact);
-            // a segment that enters it gets the certified bound of the whole.
-            let m = pieces.iter().map(|s| s.segment_min_distance(a, b, dim)).fold(f64::INFINITY, f64::min);
+            // a segment that enters it gets the certified bound of the whole. A piece is
+            // measured whole, never cut again (see `segment_clear`).
+            let m = pieces.iter().map(|s| s.segment_min_distance_whole(a, b, dim)).fold(f64::INFINITY, f64::min);
             if m > 0.0 {
                 return m;
             }
             let f = |p: P3| self.signed_distance(p, dim).0;
             return segment_min_lipschitz(&f, a, b, 1e-6, 1 << 16).min(m);
         }
+        self.segment_min_distance_whole(a, b, dim)
+    }
+
+    /// [`Shape::segment_min_distance`] on the shape as one piece.
+    fn segment_min_distance_whole(&self, a: P3, b: P3, dim: usize) -> f64 {
         if !self.is_convex() {
             let f = |p: P3| self.signed_distance(p, dim).0;
             return segment_min_lipschitz(&f, a, b, 1e-6, 1 << 16);
@@ -775,6 +797,45 @@ pub fn numeric_normal(s: &Shape, p: P3, dim: usize, h: f64) -> P3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Concave slabs on an integer lattice (collinear vertices, degenerate trapezoids):
+    /// the segment test and clearance measure each convex piece whole and never recurse
+    /// into it again (a CI run overflowed the stack on such a piece).
+    #[test]
+    fn concave_slabs_with_degenerate_pieces_terminate() {
+        let mut x = 424242u64;
+        let mut next = |m: u64| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x % m
+        };
+        let mut tested = 0;
+        for _ in 0..3000 {
+            let n = 4 + next(6) as usize;
+            let vertices: Vec<[f64; 2]> = (0..n)
+                .map(|k| {
+                    let a = std::f64::consts::TAU * k as f64 / n as f64;
+                    let r = 1.0 + next(4) as f64;
+                    [(10.0 + r * a.cos()).round(), (10.0 + r * a.sin()).round()]
+                })
+                .collect();
+            let s = Shape::Slab { vertices, holes: vec![], floor: 0.0, ceiling: 5.0 };
+            if s.validate("s", 3).is_err() {
+                continue;
+            }
+            tested += 1;
+            let a = [next(20) as f64, next(20) as f64, next(6) as f64];
+            let b = [next(20) as f64, next(20) as f64, next(6) as f64];
+            let m = s.segment_min_distance(a, b, 3);
+            assert!(m.is_finite());
+            let clear = s.segment_clear(a, b, 0.0, 3);
+            // A positive bound means clear; a clearly negative one means blocked.
+            assert!(clear || m <= 1e-9, "{s:?} {a:?}-{b:?}: min {m} but blocked");
+            assert!(!clear || m >= -1e-3, "{s:?} {a:?}-{b:?}: min {m} but clear");
+        }
+        assert!(tested > 300, "{tested} valid slabs");
+    }
 
     fn shapes() -> Vec<Shape> {
         vec![
