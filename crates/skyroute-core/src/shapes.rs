@@ -105,37 +105,10 @@ fn disc(p: P3, c: P3, r: f64) -> (f64, P3) {
     (rh - r, n)
 }
 
-/// Signed distance and normal of a polygon footprint (even-odd rule for inside).
+/// Signed distance and normal of a polygon footprint (even-odd rule for inside): the
+/// slab's ring distance with no holes.
 fn polygon2d(p: P3, v: &[[f64; 2]]) -> (f64, P3) {
-    let (x, y) = (p[0], p[1]);
-    let mut best = f64::INFINITY;
-    let mut nearest = [x, y];
-    let mut inside = false;
-    let n = v.len();
-    for i in 0..n {
-        let a = v[i];
-        let b = v[(i + 1) % n];
-        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
-        let len2 = ex * ex + ey * ey;
-        let t = if len2 > 0.0 { (((x - a[0]) * ex + (y - a[1]) * ey) / len2).clamp(0.0, 1.0) } else { 0.0 };
-        let q = [a[0] + t * ex, a[1] + t * ey];
-        let d2 = (x - q[0]).powi(2) + (y - q[1]).powi(2);
-        if d2 < best {
-            best = d2;
-            nearest = q;
-        }
-        if (a[1] > y) != (b[1] > y) && x < a[0] + (y - a[1]) / (b[1] - a[1]) * ex {
-            inside = !inside;
-        }
-    }
-    let d = best.sqrt();
-    let mut nrm = if d > 1e-12 { [(x - nearest[0]) / d, (y - nearest[1]) / d, 0.0] } else { [1.0, 0.0, 0.0] };
-    if inside {
-        nrm = [-nrm[0], -nrm[1], 0.0];
-        (-d, nrm)
-    } else {
-        (d, nrm)
-    }
+    crate::slab::rings_distance(p, v, &[])
 }
 
 /// Signed distance and normal of an axis-aligned box over the first `dim` axes.

@@ -169,7 +169,7 @@ fn segments_meet(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2], eps: f64) -
 }
 
 /// True when `p` is strictly inside the simple ring `r` (even-odd).
-fn inside_ring(p: [f64; 2], r: &[[f64; 2]]) -> bool {
+pub fn inside_ring(p: [f64; 2], r: &[[f64; 2]]) -> bool {
     let mut inside = false;
     for i in 0..r.len() {
         let (a, b) = (r[i], r[(i + 1) % r.len()]);

@@ -131,17 +131,9 @@ fn aabox(o: P3, d: P3, lo: P3, hi: P3) -> Option<f64> {
     Some(t0)
 }
 
-/// True when `(x, y)` is inside the polygon (crossing number).
+/// True when `(x, y)` is inside the polygon (crossing number: [`crate::slab::inside_ring`]).
 fn in_polygon(v: &[[f64; 2]], x: f64, y: f64) -> bool {
-    let mut inside = false;
-    let n = v.len();
-    for i in 0..n {
-        let (a, b) = (v[i], v[(i + 1) % n]);
-        if (a[1] > y) != (b[1] > y) && x < a[0] + (y - a[1]) / (b[1] - a[1]) * (b[0] - a[0]) {
-            inside = !inside;
-        }
-    }
-    inside
+    crate::slab::inside_ring([x, y], v)
 }
 
 /// The first hit of the ray on the vertical walls over the edges of `ring`, between
