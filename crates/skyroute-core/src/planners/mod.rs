@@ -30,6 +30,7 @@ pub mod declared;
 pub mod field;
 pub mod gridplan;
 pub mod hybrid;
+mod hybrid_known;
 pub mod post;
 pub mod sparse_lattice;
 pub mod theta_star;
