@@ -78,8 +78,8 @@
 
 use super::apf::{ApfStepper, ObstacleSet, StepOutcome, VoxelSet};
 use super::apf_model::{self, Model};
-use super::hybrid_known::{block_outside_map, block_voxel, KnownMap, Route};
 use super::gridplan::{block_outside_band_until, grid_inflation, planning_grid_within, use_sparse};
+use super::hybrid_known::{block_outside_map, block_voxel, KnownMap, Route};
 use super::sparse_lattice::{self, SparseOptions};
 use crate::error::{Error, Result};
 use crate::event::EventKind;

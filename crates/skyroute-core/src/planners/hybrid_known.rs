@@ -58,7 +58,12 @@ impl KnownMap {
     }
 
     /// Blocks the nodes within `inflation` of `shape` in the grid and the search map.
-    pub(super) fn block_shape(&mut self, shape: &crate::shapes::Shape, inflation: f64, deadline: &Deadline) -> Result<(), Stop> {
+    pub(super) fn block_shape(
+        &mut self,
+        shape: &crate::shapes::Shape,
+        inflation: f64,
+        deadline: &Deadline,
+    ) -> Result<(), Stop> {
         let map = &mut self.map;
         self.grid.block_shape_until(shape, inflation, deadline, |c| map.set_blocked(c, true))?;
         Ok(())
@@ -147,7 +152,13 @@ impl KnownMap {
 /// [`Grid::rasterise`] would: the node whose nearest map cell is `v`, and every node
 /// within `inflation` of `v`'s cell box (exact distance). Calls `on_block` with each
 /// node it newly blocks.
-pub(super) fn block_voxel(grid: &mut Grid, truth: &Grid, v: usize, inflation: f64, mut on_block: impl FnMut([usize; 3])) {
+pub(super) fn block_voxel(
+    grid: &mut Grid,
+    truth: &Grid,
+    v: usize,
+    inflation: f64,
+    mut on_block: impl FnMut([usize; 3]),
+) {
     let cv = truth.coord(v);
     let q = truth.point(cv);
     let h = 0.5 * truth.resolution;
