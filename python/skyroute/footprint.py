@@ -4,7 +4,9 @@ animation, the exports and the viewer data draw.
 A shape dict uses the scenario-file keys (``kind``, ``center``, ``radius``, ``min``,
 ``max``, ``vertices``), as in a plan's resolved scenario. Round shapes (circle, sphere,
 hemisphere, cylinder, and the radar and SAM threats) have a circular footprint; boxes and
-polygons a polygonal one, written counter-clockwise.
+polygons a polygonal one, written counter-clockwise. The viewer, which edits shapes live in
+the page, draws with its own TypeScript copy (``web/src/map2d.ts``); a browser test holds
+it equal to :func:`ring` on every kind.
 
 >>> footprint({"kind": "box", "min": [0, 0, 0], "max": [2, 1, 3]})
 ('polygon', [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]])

@@ -276,3 +276,39 @@ def test_plan_without_scenario(browser_page: Any, tmp_path: Path):
     browser_page.page.wait_for_function(READY)
     assert _state(browser_page)["pathVertices"] == 3
     assert browser_page.errors == []
+
+
+def test_viewer_footprint_is_pythons(browser_page: Any, tmp_path: Path):
+    """The viewer draws every shape's ground footprint with its own TypeScript copy (it
+    edits shapes live); it must be the ring ``skyroute.footprint.ring`` gives, kind by
+    kind, orientation included."""
+    from skyroute.footprint import ring
+    from skyroute.viewer import write_view
+
+    shapes = [
+        {"kind": "circle", "center": [3, 4], "radius": 2.5},
+        {"kind": "sphere", "center": [1, -2, 5], "radius": 1},
+        {"kind": "hemisphere", "center": [0, 0, 0], "radius": 4},
+        {"kind": "cylinder", "center": [7, 8, 0], "radius": 0.5, "height": 9},
+        {"kind": "radar", "center": [10, 10, 2], "radius": 30, "intensity": 1},
+        {"kind": "sam", "center": [-5, 5, 0], "radius": 12},
+        {"kind": "box", "min": [0, 1, 2], "max": [3, 5, 8]},
+        {"kind": "polygon", "vertices": [[0, 0], [4, 0], [4, 3], [2, 5], [0, 3]], "height": 10},
+        {"kind": "polygon", "vertices": [[0, 3], [2, 5], [4, 3], [4, 0], [0, 0]], "height": 10},
+        {"kind": "slab", "vertices": [[0, 0], [0, 9], [9, 9], [9, 0]], "holes": [[[3, 3], [6, 3], [6, 6]]],
+         "floor": 10, "ceiling": 50},
+        {"kind": "weird", "center": [0, 0], "radius": 1},
+    ]
+    html = write_view(_plan_dict(), tmp_path / "view.html", tiles=None)
+    browser_page.page.goto(html.resolve().as_uri())
+    browser_page.page.wait_for_function(READY)
+    got = browser_page.page.evaluate("(shapes) => shapes.map((s) => window.__skyroute.footprint(s))", shapes)
+    for shape, ts in zip(shapes, got, strict=True):
+        py = ring(shape, segments=64)
+        if py is None:
+            assert ts is None, shape
+            continue
+        assert ts is not None and len(ts) == len(py), shape
+        err = max(abs(a - b) for p, q in zip(py, ts, strict=True) for a, b in zip(p, q, strict=True))
+        assert err < 1e-9, (shape["kind"], err)
+    assert browser_page.errors == []

@@ -5,7 +5,7 @@
 
 import "./style.css";
 import { sourceColor, SOURCE_COLORS, STATUS_COLORS } from "./colors";
-import { Map2D } from "./map2d";
+import { footprint, Map2D } from "./map2d";
 import { renderReport } from "./report";
 import type { Obstacle, PageData, Plan, ResolvedScenario, ScenarioFile, Threat, Vec } from "./types";
 import { View3D, webglAvailable } from "./view3d";
@@ -26,6 +26,8 @@ interface Hook {
   replan: () => Promise<void>;
   /** Page coordinates (CSS pixels) of a local point on the 2D map. */
   screenPoint: (x: number, y: number) => [number, number];
+  /** The ground footprint the map draws for a shape (map2d.ts `footprint`). */
+  footprint: (o: Obstacle | Threat) => [number, number][] | null;
 }
 
 declare global {
@@ -83,6 +85,7 @@ class App {
       view3d: false,
       replan: () => this.replan(),
       screenPoint: (x, y) => this.map.screenPoint(x, y),
+      footprint: (o) => footprint(o),
     };
     window.__skyroute = this.hook;
 

@@ -41,15 +41,29 @@ export function circleRing(c: Vec, r: number, n = 64): [number, number][] {
   return out;
 }
 
-/** The ground footprint of an obstacle, as a local ring. */
-export function footprint(o: Obstacle): [number, number][] | null {
-  if (o.center && o.radius !== undefined && ["circle", "sphere", "hemisphere", "cylinder"].includes(o.kind)) {
-    return circleRing(o.center, o.radius);
+/** The kinds whose footprint is the circle of `center` and `radius` (as `ROUND_KINDS` in
+ * python/skyroute/footprint.py). */
+export const ROUND_KINDS = ["circle", "sphere", "hemisphere", "cylinder", "radar", "sam"];
+
+/** The ground footprint of an obstacle or threat, as one counter-clockwise local ring (a
+ * circle as 64 points, no closing vertex), or null for a shape without one. The same rule
+ * as `footprint.ring` in Python (the viewer edits shapes live, so it keeps its own copy);
+ * tests/browser/test_viewer_browser.py holds the two equal on every kind. */
+export function footprint(o: Obstacle | Threat): [number, number][] | null {
+  if (ROUND_KINDS.includes(o.kind) && o.center) return circleRing(o.center, o.radius ?? 0);
+  const s = o as Obstacle;
+  if (s.kind === "box" && s.min && s.max) {
+    return [[s.min[0], s.min[1]], [s.max[0], s.min[1]], [s.max[0], s.max[1]], [s.min[0], s.max[1]]];
   }
-  if (o.kind === "box" && o.min && o.max) {
-    return [[o.min[0], o.min[1]], [o.max[0], o.min[1]], [o.max[0], o.max[1]], [o.min[0], o.max[1]]];
+  if ((s.kind === "polygon" || s.kind === "slab") && s.vertices && s.vertices.length > 0) {
+    const vs: [number, number][] = s.vertices.map((v) => [v[0], v[1]]);
+    let area = 0;
+    vs.forEach((a, i) => {
+      const b = vs[(i + 1) % vs.length];
+      area += a[0] * b[1] - b[0] * a[1];
+    });
+    return area >= 0 ? vs : vs.reverse();
   }
-  if ((o.kind === "polygon" || o.kind === "slab") && o.vertices) return o.vertices.map((v) => [v[0], v[1]]);
   return null;
 }
 
@@ -165,7 +179,7 @@ export class Map2D {
     this.threatLayer.clearLayers();
     scene.threats.forEach((t) => {
       const intensity = Math.min(1, Math.max(0.15, (t.intensity ?? 1) / 2));
-      L.polygon(circleRing(t.center, t.radius).map(([x, y]) => this.ll(x, y)), {
+      L.polygon((footprint(t) ?? []).map(([x, y]) => this.ll(x, y)), {
         color: t.kind === "sam" ? "#c0392b" : "#e67e22",
         weight: 1.5,
         dashArray: "6 4",
