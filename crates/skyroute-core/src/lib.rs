@@ -42,7 +42,6 @@ pub mod resolved;
 pub mod scenario;
 pub mod search;
 pub mod session;
-pub mod shape_grid;
 // Being reworked on the `exact` branch (validity module): documented after that merge.
 pub mod sensing;
 // Being reworked on the `exact` branch (validity module): documented after that merge.

@@ -1,34 +1,140 @@
-//! A uniform x-y bucket grid of shape bounding boxes: the spatial index under every
-//! obstacle query of many shapes ([`crate::validity::ObstacleSet`]'s buckets, and the
-//! sensor's [`ShapeIndex`]), built in O(n log n) whatever the overlap, under a deadline.
+//! The one spatial index of shapes: a uniform x-y grid of cells, each listing the shapes
+//! whose bounding box, grown by an inflation, meets it. Every query of many shapes goes
+//! through it: the point clearance, the exact segment test and the segment clearance of
+//! [`crate::validity::ObstacleSet`] (so the sparse lattice's long links and
+//! `Scenario.clearance_at` too), the sight lines of a masked radar over buildings
+//! ([`crate::line_of_sight::Sight`]) and the sensor's [`ShapeIndex`].
+//!
+//! Why a uniform grid and not a BVH or an R-tree: the shapes of a world are footprints of
+//! similar size spread over the x-y plane (buildings, zones, obstacles), so about one shape
+//! per cell puts every query's work in the few cells around it, built in O(n) (two passes,
+//! no sorting) and updated in O(1) per shape a sensor adds later; a segment walks just the
+//! cells its shadow crosses (Amanatides-Woo), which a tree cannot do without descending
+//! once per node the segment's box meets. Heavy overlap (thousands of copies of one shape)
+//! is the grid's bad case: the cells are coarsened until the entries stay within 16 per
+//! shape, so the build stays O(n log n) whatever the input.
+//!
+//! Three queries, each a superset of the exact answer that the caller then decides exactly
+//! (the index only prunes, by boxes that provably contain every point of clearance below
+//! zero, so no answer depends on it):
+//! - [`BoxGrid::rect`]: the shapes whose grown box meets an x-y rectangle, each once;
+//! - [`BoxGrid::walk`]: the shapes whose grown box meets a segment, found along the cells
+//!   its x-y shadow crosses, in order from its start, each (almost always) once;
+//! - [`BoxGrid::nearest`]: `min(cap, min_i eval(i))` over the shapes, by rings of cells
+//!   around the point, each cell skipped when the distance to its cell box (its x-y
+//!   square, and in 3D the z range of its shapes) cannot beat the best so far, each shape
+//!   when its bounding box cannot: independent of the number of far shapes.
+//!
+//! ```
+//! use skyroute_core::shapes::Shape;
+//! use skyroute_core::validity::ObstacleSet;
+//! // 200 boxes in a row: a 10 km segment through them, one over them, a point between.
+//! let shapes: Vec<Shape> = (0..200)
+//!     .map(|i| Shape::Box { min: [i as f64 * 50.0, 0.0, 0.0], max: [i as f64 * 50.0 + 10.0, 10.0, 30.0] })
+//!     .collect();
+//! let mut set = ObstacleSet::empty(3, 1.0);
+//! shapes.iter().for_each(|s| set.push(s));
+//! set.build_index();
+//! assert!(!set.segment_clear([-5.0, 5.0, 5.0], [10_000.0, 5.0, 5.0])); // through the row
+//! assert!(set.segment_clear([-5.0, 5.0, 31.5], [10_000.0, 5.0, 31.5])); // over it
+//! assert!((set.clearance([25.0, 5.0, 5.0], 100.0) - 14.0).abs() < 1e-12);
+//! ```
 
 use crate::geom::P3;
 use crate::shapes::Shape;
 use crate::termination::{Deadline, Stop};
 
-/// A uniform x-y grid of shape indices by bounding box (cells clamped at the border, so
-/// a shape outside the grid's extent lands in a border cell and is still found).
+/// A lower bound of `d(p) - grow` for a shape whose bounding box is `(lo, hi)`, over the
+/// first `dim` axes: the distance from `p` to the box minus `grow` outside the box, and
+/// `-inf` inside it (a depth has no box bound). Every query prunes by it, with or without
+/// an index.
+#[inline]
+pub(crate) fn clearance_bound((lo, hi): (P3, P3), p: P3, dim: usize, grow: f64) -> f64 {
+    let mut s = 0.0;
+    for k in 0..dim {
+        let e = (lo[k] - p[k]).max(p[k] - hi[k]);
+        if e > 0.0 {
+            s += e * e;
+        }
+    }
+    if s > 0.0 {
+        s.sqrt() - grow
+    } else {
+        f64::NEG_INFINITY
+    }
+}
+
+/// True when the segment `a`-`b` meets the box `(lo, hi)` grown by `grow` (slab test over
+/// the first `dim` axes).
+#[inline]
+pub(crate) fn segment_meets_box((lo, hi): (P3, P3), grow: f64, a: P3, b: P3, dim: usize) -> bool {
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for k in 0..dim {
+        let (l, h) = (lo[k] - grow, hi[k] + grow);
+        let d = b[k] - a[k];
+        if d == 0.0 {
+            if a[k] < l || a[k] > h {
+                return false;
+            }
+            continue;
+        }
+        let (mut u, mut v) = ((l - a[k]) / d, (h - a[k]) / d);
+        if u > v {
+            std::mem::swap(&mut u, &mut v);
+        }
+        t0 = t0.max(u);
+        t1 = t1.min(v);
+        if t0 > t1 {
+            return false;
+        }
+    }
+    true
+}
+
+/// Cells are padded by this fraction of a cell when a box is inserted, so a box that only
+/// touches a cell border (or the corner a segment passes through) is in the cells on both
+/// sides.
+const PAD: f64 = 1e-6;
+
+/// The uniform x-y grid of shape boxes grown by `grow` (module doc). It keeps cell lists
+/// and, per shape, the range of cells it is in; the boxes themselves stay with the caller
+/// and are passed to each query (the same list the index was built and grown from).
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Buckets {
+pub(crate) struct BoxGrid {
+    dim: usize,
+    grow: f64,
     origin: [f64; 2],
     /// The cell edge, metres.
     pub(crate) cell: f64,
     n: [usize; 2],
     cells: Vec<Vec<u32>>,
+    /// Per cell, the z range of its grown boxes (empty: `[inf, -inf]`).
+    zr: Vec<[f64; 2]>,
+    /// Per shape, its cells `[x0, x1, y0, y1]`.
+    span: Vec<[u32; 4]>,
+    /// A shape inserted after the build lies (partly) outside the grid's extent: the
+    /// walk and the ring search then answer `None` (the caller scans every shape).
+    spill: bool,
 }
 
-impl Buckets {
-    /// The bucket grid of `boxes`, stopping at `deadline` (checked every 1,024 boxes in
-    /// each pass: 20,000 shapes take milliseconds, a 10 ms deadline's whole slack).
-    pub(crate) fn build_until(boxes: &[(P3, P3)], deadline: &Deadline) -> Result<Option<Self>, Stop> {
+impl BoxGrid {
+    /// The grid of `boxes` grown by `grow` in a world of `dim` axes, stopping at
+    /// `deadline` (checked every 1,024 boxes in each pass: 20,000 shapes take
+    /// milliseconds). `None` when a box is not finite in x or y (the caller scans).
+    pub(crate) fn build_until(
+        boxes: &[(P3, P3)],
+        dim: usize,
+        grow: f64,
+        deadline: &Deadline,
+    ) -> Result<Option<Self>, Stop> {
         const STAGE: &str = "building the obstacle index";
         let mut ticker = deadline.ticker(1024);
         let mut lo = [f64::INFINITY; 2];
         let mut hi = [f64::NEG_INFINITY; 2];
         for (a, b) in boxes {
             for k in 0..2 {
-                lo[k] = lo[k].min(a[k]);
-                hi[k] = hi[k].max(b[k]);
+                lo[k] = lo[k].min(a[k] - grow);
+                hi[k] = hi[k].max(b[k] + grow);
             }
         }
         if !(lo[0].is_finite() && lo[1].is_finite() && hi[0].is_finite() && hi[1].is_finite()) {
@@ -36,7 +142,7 @@ impl Buckets {
         }
         let ext = [(hi[0] - lo[0]).max(1e-6), (hi[1] - lo[1]).max(1e-6)];
         // About one shape per cell; at most 1024 cells a side.
-        let mut cell = (ext[0] * ext[1] / boxes.len() as f64).sqrt().max(ext[0].max(ext[1]) / 1024.0);
+        let mut cell = (ext[0] * ext[1] / boxes.len().max(1) as f64).sqrt().max(ext[0].max(ext[1]) / 1024.0);
         let dims = |cell: f64| {
             [((ext[0] / cell).ceil() as usize).clamp(1, 1024), ((ext[1] / cell).ceil() as usize).clamp(1, 1024)]
         };
@@ -51,7 +157,7 @@ impl Buckets {
             }
             let span = |a: f64, b: f64, k: usize| {
                 let c = |x: f64| (((x - lo[k]) / cell).floor().max(0.0) as usize).min(n[k] - 1);
-                c(b) - c(a) + 1
+                c(b + grow) - c(a - grow) + 1
             };
             let mut entries = 0usize;
             for (a, b) in boxes {
@@ -67,16 +173,27 @@ impl Buckets {
             cell *= 2.0;
         }
         let n = dims(cell);
-        let mut b = Buckets { origin: lo, cell, n, cells: vec![Vec::new(); n[0] * n[1]] };
-        for (i, (lo, hi)) in boxes.iter().enumerate() {
+        let mut g = BoxGrid {
+            dim,
+            grow,
+            origin: lo,
+            cell,
+            n,
+            cells: vec![Vec::new(); n[0] * n[1]],
+            zr: vec![[f64::INFINITY, f64::NEG_INFINITY]; n[0] * n[1]],
+            span: Vec::with_capacity(boxes.len()),
+            spill: false,
+        };
+        for (lo, hi) in boxes {
             ticker.tick(STAGE)?;
-            b.insert(i, *lo, *hi);
+            g.insert(*lo, *hi);
         }
-        Ok(Some(b))
+        Ok(Some(g))
     }
 
+    /// The cell index along axis `k` of coordinate `x`, clamped to the grid.
     #[inline]
-    pub(crate) fn cell_of(&self, x: f64, k: usize) -> usize {
+    fn cell_of(&self, x: f64, k: usize) -> usize {
         let f = ((x - self.origin[k]) / self.cell).floor();
         if f > 0.0 {
             (f as usize).min(self.n[k] - 1)
@@ -85,32 +202,56 @@ impl Buckets {
         }
     }
 
-    pub(crate) fn insert(&mut self, i: usize, lo: P3, hi: P3) {
-        for cy in self.cell_of(lo[1], 1)..=self.cell_of(hi[1], 1) {
-            for cx in self.cell_of(lo[0], 0)..=self.cell_of(hi[0], 0) {
-                self.cells[cx + self.n[0] * cy].push(i as u32);
+    /// Adds the next shape (index `span.len()`), its bounding box `(lo, hi)`.
+    pub(crate) fn insert(&mut self, lo: P3, hi: P3) {
+        let (g, pad) = (self.grow, PAD * self.cell);
+        let (l, h) = ([lo[0] - g, lo[1] - g, lo[2] - g], [hi[0] + g, hi[1] + g, hi[2] + g]);
+        let top = [self.origin[0] + self.n[0] as f64 * self.cell, self.origin[1] + self.n[1] as f64 * self.cell];
+        if !(l[0] >= self.origin[0] && l[1] >= self.origin[1] && h[0] <= top[0] && h[1] <= top[1]) {
+            self.spill = true;
+        }
+        let (x0, x1) = (self.cell_of(l[0] - pad, 0), self.cell_of(h[0] + pad, 0));
+        let (y0, y1) = (self.cell_of(l[1] - pad, 1), self.cell_of(h[1] + pad, 1));
+        let i = self.span.len() as u32;
+        self.span.push([x0 as u32, x1 as u32, y0 as u32, y1 as u32]);
+        for cy in y0..=y1 {
+            for cx in x0..=x1 {
+                let c = cx + self.n[0] * cy;
+                self.cells[c].push(i);
+                let z = &mut self.zr[c];
+                z[0] = z[0].min(l[2]);
+                z[1] = z[1].max(h[2]);
             }
         }
     }
 
-    /// Calls `f` once with every shape whose box meets the x-y box `[qlo, qhi]`; false
-    /// (and nothing called) when the query covers more cells than there are shapes.
+    /// Calls `f` once with every shape whose grown box meets the x-y rectangle
+    /// `[qlo, qhi]`; false (and nothing called) when the query covers more cells than
+    /// there are shapes (a scan is as cheap) or a shape spilled out of the grid.
     #[inline]
-    pub(crate) fn query(&self, boxes: &[(P3, P3)], qlo: [f64; 2], qhi: [f64; 2], f: &mut impl FnMut(usize)) -> bool {
+    pub(crate) fn rect(&self, boxes: &[(P3, P3)], qlo: [f64; 2], qhi: [f64; 2], f: &mut impl FnMut(usize)) -> bool {
+        if self.spill || !(qlo.iter().chain(&qhi).all(|v| v.is_finite())) {
+            return false;
+        }
+        if qlo[0] > qhi[0] || qlo[1] > qhi[1] {
+            return true; // an empty rectangle meets nothing
+        }
         let (x0, x1) = (self.cell_of(qlo[0], 0), self.cell_of(qhi[0], 0));
         let (y0, y1) = (self.cell_of(qlo[1], 1), self.cell_of(qhi[1], 1));
         if (x1 - x0 + 1) * (y1 - y0 + 1) > boxes.len() {
             return false;
         }
+        let g = self.grow;
         for cy in y0..=y1 {
             for cx in x0..=x1 {
                 for &i in &self.cells[cx + self.n[0] * cy] {
                     let (lo, hi) = boxes[i as usize];
-                    if lo[0] > qhi[0] || hi[0] < qlo[0] || lo[1] > qhi[1] || hi[1] < qlo[1] {
+                    if lo[0] - g > qhi[0] || hi[0] + g < qlo[0] || lo[1] - g > qhi[1] || hi[1] + g < qlo[1] {
                         continue;
                     }
-                    // Report a shape once: from the cell of the overlap's lower corner.
-                    if self.cell_of(lo[0].max(qlo[0]), 0) != cx || self.cell_of(lo[1].max(qlo[1]), 1) != cy {
+                    // Report a shape once: from the first query cell it is in.
+                    let s = self.span[i as usize];
+                    if (s[0] as usize).max(x0) != cx || (s[2] as usize).max(y0) != cy {
                         continue;
                     }
                     f(i as usize);
@@ -119,11 +260,212 @@ impl Buckets {
         }
         true
     }
+
+    /// `min(cap, min_i eval(i))` over the shapes whose [`clearance_bound`] (box `boxes[i]`,
+    /// the grid's `grow`) is below the best so far, by rings of cells around `p`: the
+    /// same value as that scan over every shape (the pruned ones cannot be below it), for
+    /// any `eval(i) >= clearance_bound(i)`. `None` when a shape spilled out of the grid.
+    pub(crate) fn nearest(
+        &self,
+        boxes: &[(P3, P3)],
+        p: P3,
+        cap: f64,
+        mut eval: impl FnMut(usize) -> f64,
+    ) -> Option<f64> {
+        if self.spill {
+            return None;
+        }
+        let mut best = cap;
+        let (px, py) = (self.cell_of(p[0], 0), self.cell_of(p[1], 1));
+        let (nx, ny) = (self.n[0], self.n[1]);
+        let rmax = px.max(nx - 1 - px).max(py).max(ny - 1 - py);
+        for r in 0..=rmax {
+            if r > 0 && self.ring_bound(p, px, py, r) >= best {
+                break;
+            }
+            let (x0, x1) = (px.saturating_sub(r), (px + r).min(nx - 1));
+            let (y0, y1) = (py.saturating_sub(r), (py + r).min(ny - 1));
+            let mut visit = |cx: usize, cy: usize| {
+                let c = cx + nx * cy;
+                let items = &self.cells[c];
+                if items.is_empty() {
+                    return;
+                }
+                let lb = self.cell_bound(c, cx, cy, p);
+                if lb > 0.0 && lb >= best {
+                    return;
+                }
+                for &i in items {
+                    let i = i as usize;
+                    if clearance_bound(boxes[i], p, self.dim, self.grow) < best {
+                        best = best.min(eval(i));
+                    }
+                }
+            };
+            if r == 0 {
+                visit(px, py);
+                continue;
+            }
+            // The ring's rows at y = py -+ r (when in the grid), then its columns between.
+            for cy in [py.wrapping_sub(r), py + r] {
+                if cy < ny {
+                    (x0..=x1).for_each(|cx| visit(cx, cy));
+                }
+            }
+            for cx in [px.wrapping_sub(r), px + r] {
+                if cx < nx {
+                    (y0.max(py.saturating_sub(r - 1))..=y1.min(py + r - 1)).for_each(|cy| visit(cx, cy));
+                }
+            }
+        }
+        Some(best)
+    }
+
+    /// A lower bound of the x-y distance from `p` to every cell of ring `r` (Chebyshev
+    /// radius `r` around `p`'s cell `(px, py)`): the least, over the ring's sides inside
+    /// the grid, of the distance along that side's axis.
+    #[inline]
+    fn ring_bound(&self, p: P3, px: usize, py: usize, r: usize) -> f64 {
+        let mut lb = f64::INFINITY;
+        for (k, c, n) in [(0, px, self.n[0]), (1, py, self.n[1])] {
+            if c + r < n {
+                lb = lb.min(self.origin[k] + (c + r) as f64 * self.cell - p[k]);
+            }
+            if c >= r {
+                lb = lb.min(p[k] - (self.origin[k] + (c - r + 1) as f64 * self.cell));
+            }
+        }
+        lb.max(0.0)
+    }
+
+    /// The distance from `p` to cell `c = (cx, cy)`'s box: its x-y square (the border
+    /// cells reach to infinity outward, holding whatever lies beyond the extent) and, in
+    /// 3D, the z range of its grown boxes.
+    #[inline]
+    fn cell_bound(&self, c: usize, cx: usize, cy: usize, p: P3) -> f64 {
+        let axis = |k: usize, i: usize| -> f64 {
+            let lo = if i == 0 { f64::NEG_INFINITY } else { self.origin[k] + i as f64 * self.cell };
+            let hi = if i + 1 == self.n[k] { f64::INFINITY } else { self.origin[k] + (i + 1) as f64 * self.cell };
+            (lo - p[k]).max(p[k] - hi).max(0.0)
+        };
+        let (dx, dy) = (axis(0, cx), axis(1, cy));
+        let dz = if self.dim == 3 { (self.zr[c][0] - p[2]).max(p[2] - self.zr[c][1]).max(0.0) } else { 0.0 };
+        (dx * dx + dy * dy + dz * dz).sqrt()
+    }
+
+    /// Calls `f` with every shape whose grown box meets the segment `a`-`b` (over the
+    /// world's axes), walking the cells its x-y shadow crosses from `a`, until `f` returns
+    /// false; `Some(true)` when it never did, `Some(false)` when it stopped, `None` when a
+    /// shape spilled out of the grid. A shape is reported in the first cell of the walk
+    /// it is in (one it shares with one of the three cells visited before is skipped), so
+    /// each is tested about once.
+    pub(crate) fn walk(&self, boxes: &[(P3, P3)], a: P3, b: P3, mut f: impl FnMut(usize) -> bool) -> Option<bool> {
+        if self.spill {
+            return None;
+        }
+        let mut last = [usize::MAX; 3];
+        let mut visit = |x: i64, y: i64| -> bool {
+            if x < 0 || y < 0 || x >= self.n[0] as i64 || y >= self.n[1] as i64 {
+                return true;
+            }
+            let (x, y) = (x as usize, y as usize);
+            for &i in &self.cells[x + self.n[0] * y] {
+                let i = i as usize;
+                let s = self.span[i];
+                let seen = last.iter().any(|&c| {
+                    c != usize::MAX && {
+                        let (lx, ly) = (c % self.n[0], c / self.n[0]);
+                        (s[0] as usize..=s[1] as usize).contains(&lx) && (s[2] as usize..=s[3] as usize).contains(&ly)
+                    }
+                });
+                if seen || !segment_meets_box(boxes[i], self.grow, a, b, self.dim) {
+                    continue;
+                }
+                if !f(i) {
+                    return false;
+                }
+            }
+            last = [x + self.n[0] * y, last[0], last[1]];
+            true
+        };
+        Some(self.cells_along(a, b, &mut visit))
+    }
+
+    /// Calls `visit(cx, cy)` for every cell the x-y shadow of `a`-`b` crosses, in order
+    /// from `a` (cells outside the grid included, for the caller to skip), until it
+    /// returns false (then false). A segment crossing near a cell corner also visits the
+    /// cells on both sides.
+    fn cells_along(&self, a: P3, b: P3, visit: &mut impl FnMut(i64, i64) -> bool) -> bool {
+        let fa = [(a[0] - self.origin[0]) / self.cell, (a[1] - self.origin[1]) / self.cell];
+        let fb = [(b[0] - self.origin[0]) / self.cell, (b[1] - self.origin[1]) / self.cell];
+        let clampc = |v: f64, k: usize| -> i64 { (v.floor() as i64).clamp(0, self.n[k] as i64 - 1) };
+        let (mut cx, mut cy) = (clampc(fa[0], 0), clampc(fa[1], 1));
+        let (ex, ey) = (clampc(fb[0], 0), clampc(fb[1], 1));
+        let d = [fb[0] - fa[0], fb[1] - fa[1]];
+        let step = [if d[0] > 0.0 { 1i64 } else { -1 }, if d[1] > 0.0 { 1i64 } else { -1 }];
+        let next_t = |c: i64, k: usize| -> f64 {
+            if d[k] == 0.0 {
+                return f64::INFINITY;
+            }
+            let edge = if d[k] > 0.0 { (c + 1) as f64 } else { c as f64 };
+            ((edge - fa[k]) / d[k]).max(0.0)
+        };
+        let delta = [
+            if d[0] != 0.0 { 1.0 / d[0].abs() } else { f64::INFINITY },
+            if d[1] != 0.0 { 1.0 / d[1].abs() } else { f64::INFINITY },
+        ];
+        let mut t = [next_t(cx, 0), next_t(cy, 1)];
+        let limit = (ex - cx).unsigned_abs() + (ey - cy).unsigned_abs() + 2;
+        if !visit(cx, cy) {
+            return false;
+        }
+        for _ in 0..limit {
+            if cx == ex && cy == ey {
+                return true;
+            }
+            let tol = 1e-9;
+            if (t[0] - t[1]).abs() <= tol {
+                // Through a corner: the two side cells too.
+                if !visit(cx + step[0], cy) || !visit(cx, cy + step[1]) {
+                    return false;
+                }
+                cx += step[0];
+                cy += step[1];
+                t[0] += delta[0];
+                t[1] += delta[1];
+            } else if t[0] < t[1] {
+                cx += step[0];
+                t[0] += delta[0];
+            } else {
+                cy += step[1];
+                t[1] += delta[1];
+            }
+            if cx < 0 || cy < 0 || cx >= self.n[0] as i64 || cy >= self.n[1] as i64 {
+                // Left the grid (the segment's end is clamped into it): nothing beyond.
+                return true;
+            }
+            if !visit(cx, cy) {
+                return false;
+            }
+        }
+        // Never reached for a finite segment; if rounding ever made the walk miss its
+        // end, every cell of the shadow's bounding rectangle is visited (a superset).
+        let (x0, x1) = (clampc(fa[0].min(fb[0]), 0), clampc(fa[0].max(fb[0]), 0));
+        let (y0, y1) = (clampc(fa[1].min(fb[1]), 1), clampc(fa[1].max(fb[1]), 1));
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                if !visit(x, y) {
+                    return false;
+                }
+            }
+        }
+        true
+    }
 }
 
-/// A spatial index over a list of shapes, owned (no borrow): the same x-y bucket grid of
-/// bounding boxes as [`ObstacleSet`] keeps, over every shape of the list (copies too, so
-/// the indices are those of the list). Sensing asks it for the shapes near the UAV
+/// A spatial index over a list of shapes, owned (no borrow): the [`BoxGrid`] of their
+/// bounding boxes (copies too, so the indices are those of the list), the same index as
+/// [`crate::validity::ObstacleSet`] keeps. Sensing asks it for the shapes near the UAV
 /// instead of scanning every shape of the world.
 ///
 /// ```
@@ -139,7 +481,7 @@ impl Buckets {
 pub struct ShapeIndex {
     dim: usize,
     boxes: Vec<(P3, P3)>,
-    buckets: Option<Buckets>,
+    grid: Option<BoxGrid>,
 }
 
 impl ShapeIndex {
@@ -153,8 +495,8 @@ impl ShapeIndex {
     pub fn new_until(shapes: &[Shape], dim: usize, deadline: &Deadline) -> Result<Self, Stop> {
         let boxes: Vec<(P3, P3)> = shapes.iter().map(Shape::aabb).collect();
         deadline.check("building the obstacle index")?;
-        let buckets = if boxes.len() >= 32 { Buckets::build_until(&boxes, deadline)? } else { None };
-        Ok(ShapeIndex { dim, boxes, buckets })
+        let grid = if boxes.len() >= 32 { BoxGrid::build_until(&boxes, dim, 0.0, deadline)? } else { None };
+        Ok(ShapeIndex { dim, boxes, grid })
     }
 
     /// How many shapes it holds.
@@ -170,19 +512,12 @@ impl ShapeIndex {
     /// The indices, ascending, of every shape whose bounding box is within `reach` of
     /// `p` (a superset of the shapes whose signed distance at `p` is `<= reach`).
     pub fn near(&self, p: P3, reach: f64) -> Vec<usize> {
-        let box_near = |i: usize| {
-            let (lo, hi) = self.boxes[i];
-            let mut s = 0.0;
-            for k in 0..self.dim {
-                let e = (lo[k] - p[k]).max(p[k] - hi[k]).max(0.0);
-                s += e * e;
-            }
-            s.sqrt() <= reach
-        };
+        let box_near = |i: usize| clearance_bound(self.boxes[i], p, self.dim, 0.0) <= reach;
         let mut out = Vec::new();
-        if let Some(b) = &self.buckets {
+        if let Some(g) = &self.grid {
+            let r = reach.max(0.0);
             if reach.is_finite()
-                && b.query(&self.boxes, [p[0] - reach, p[1] - reach], [p[0] + reach, p[1] + reach], &mut |i| {
+                && g.rect(&self.boxes, [p[0] - r, p[1] - r], [p[0] + r, p[1] + r], &mut |i| {
                     if box_near(i) {
                         out.push(i)
                     }
@@ -195,5 +530,111 @@ impl ShapeIndex {
         }
         out.extend((0..self.boxes.len()).filter(|&i| box_near(i)));
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::shapes::Shape;
+    use crate::validity::ObstacleSet;
+    use rand::{Rng, SeedableRng};
+
+    /// Mixed shapes over 500 m, some overlapping, some far outside the rest.
+    fn shapes(rng: &mut rand_pcg::Pcg64) -> Vec<Shape> {
+        let mut out = Vec::new();
+        for _ in 0..300 {
+            let (x, y) = (rng.random_range(0.0..480.0), rng.random_range(0.0..480.0));
+            let (sx, sy, h) = (rng.random_range(3.0..20.0), rng.random_range(3.0..20.0), rng.random_range(5.0..80.0));
+            out.push(Shape::Box { min: [x, y, 0.0], max: [x + sx, y + sy, h] });
+        }
+        for _ in 0..30 {
+            let c = [rng.random_range(0.0..500.0), rng.random_range(0.0..500.0), 0.0];
+            out.push(Shape::Cylinder { center: c, radius: rng.random_range(2.0..10.0), height: 50.0 });
+            let s = [rng.random_range(0.0..500.0), rng.random_range(0.0..500.0), rng.random_range(20.0..90.0)];
+            out.push(Shape::Sphere { center: s, radius: rng.random_range(2.0..10.0) });
+        }
+        out
+    }
+
+    /// The oracle: every shape scanned, no index.
+    fn scan_clearance(shapes: &[Shape], p: crate::geom::P3, infl: f64, cap: f64) -> f64 {
+        shapes.iter().map(|s| s.signed_distance(p, 3).0 - infl).fold(cap, f64::min)
+    }
+
+    /// The indexed point clearance, segment test and segment clearance decide as the scan
+    /// of every shape does, to the bit (inside the shapes too), with shapes added after
+    /// the index was built, beyond its extent among them.
+    #[test]
+    fn the_index_answers_as_the_scan_of_every_shape() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        let mut all = shapes(&mut rng);
+        let late = [
+            Shape::Box { min: [600.0, 100.0, 0.0], max: [620.0, 130.0, 40.0] },
+            Shape::Sphere { center: [250.0, 250.0, 50.0], radius: 12.0 },
+        ];
+        all.extend(late.iter().cloned());
+        let n = all.len();
+        for infl in [0.0, 1.5] {
+            let mut set = ObstacleSet::empty(3, infl);
+            all[..n - 2].iter().for_each(|s| set.push(s));
+            set.build_index();
+            let (mut clear, mut blocked, mut inside) = (0, 0, 0);
+            for phase in 0..2 {
+                let shapes = if phase == 0 { &all[..n - 2] } else { &all[..] };
+                if phase == 1 {
+                    set.push(&all[n - 2]);
+                    set.push(&all[n - 1]);
+                }
+                for _ in 0..3000 {
+                    let p = |rng: &mut rand_pcg::Pcg64| {
+                        [rng.random_range(-60.0..660.0), rng.random_range(-60.0..560.0), rng.random_range(0.0..120.0)]
+                    };
+                    let (a, b) = (p(&mut rng), p(&mut rng));
+                    let want = shapes.iter().all(|s| s.segment_clear(a, b, infl, 3));
+                    assert_eq!(set.segment_clear(a, b), want, "{a:?} -> {b:?}");
+                    if want {
+                        clear += 1;
+                    } else {
+                        blocked += 1;
+                    }
+                    for cap in [f64::INFINITY, 25.0] {
+                        let (c, s) = (set.clearance(a, cap), scan_clearance(shapes, a, infl, cap));
+                        assert_eq!(c.to_bits(), s.to_bits(), "{a:?} cap {cap}: {c} vs {s}");
+                        inside += usize::from(s < -infl);
+                    }
+                }
+            }
+            assert!(clear > 500 && blocked > 500 && inside > 50, "{clear} clear, {blocked} blocked, {inside} inside");
+        }
+    }
+
+    /// Segments along cell borders, through cell corners and wholly outside the extent.
+    #[test]
+    fn segments_on_cell_borders_and_corners() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(9);
+        let all = shapes(&mut rng);
+        let mut set = ObstacleSet::empty(3, 1.0);
+        all.iter().for_each(|s| set.push(s));
+        set.build_index();
+        let g = set_grid(&set);
+        let (o, cell) = (g.origin, g.cell);
+        for k in 0..200 {
+            let v = o[0] + (k % 20) as f64 * cell;
+            let z = 5.0 + (k % 7) as f64 * 10.0;
+            let cases = [
+                ([v, -10.0, z], [v, 510.0, z]),
+                ([o[0], o[1], z], [o[0] + k as f64 * cell, o[1] + k as f64 * cell, z]),
+                ([o[0] - 5.0, -30.0 + k as f64, z], [o[0] - 5.0, 600.0, z]),
+                ([-100.0, o[1] + (k % 13) as f64 * cell, z], [700.0, o[1] + (k % 13) as f64 * cell, z]),
+            ];
+            for (a, b) in cases {
+                let want = all.iter().all(|s| s.segment_clear(a, b, 1.0, 3));
+                assert_eq!(set.segment_clear(a, b), want, "{a:?} -> {b:?}");
+            }
+        }
+    }
+
+    fn set_grid<'s>(set: &'s ObstacleSet) -> &'s super::BoxGrid {
+        set.index().expect("indexed")
     }
 }

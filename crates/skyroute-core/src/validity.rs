@@ -21,10 +21,10 @@
 use crate::error::Result;
 use crate::geom::{add, dist, dot, scale, sub, unit, P3};
 use crate::grid::DistanceField;
-use crate::shape_index::Buckets;
+use crate::shape_index::{clearance_bound, BoxGrid};
 pub use crate::shape_index::ShapeIndex;
 use crate::shapes::Shape;
-use crate::termination::{Deadline, Limits, Stop};
+use crate::termination::{Deadline, Limits, MemoryBudget, Stop};
 pub use crate::voxel_set::VoxelSet;
 use crate::world::World;
 /// One obstacle as the force laws see it at a point `p`.
@@ -44,8 +44,10 @@ pub struct Sample {
 /// at `p`, so a step costs O(1) in the number of blocked cells.
 ///
 /// Sets of many shapes ([`ObstacleSet::from_world`] with 32 or more, or after
-/// [`ObstacleSet::build_index`]) keep a uniform x-y bucket grid of the bounding boxes,
-/// so a query only visits the shapes near `p`.
+/// [`ObstacleSet::build_index`]) keep the one spatial index of shapes
+/// ([`crate::shape_index`]: a uniform x-y grid of the boxes grown by the inflation), so a
+/// point query visits the cells around `p` and a segment test the cells its shadow
+/// crosses, not every shape; the answers are those of the scan over every shape.
 #[derive(Debug, Clone)]
 pub struct ObstacleSet<'a> {
     dim: usize,
@@ -58,7 +60,7 @@ pub struct ObstacleSet<'a> {
     balls: Vec<(P3, f64)>,
     field: Option<&'a DistanceField>,
     voxels: Option<VoxelSet<'a>>,
-    buckets: Option<Buckets>,
+    grid: Option<BoxGrid>,
 }
 
 impl<'a> ObstacleSet<'a> {
@@ -72,7 +74,7 @@ impl<'a> ObstacleSet<'a> {
             balls: Vec::new(),
             field: None,
             voxels: None,
-            buckets: None,
+            grid: None,
         }
     }
 
@@ -187,12 +189,12 @@ impl<'a> ObstacleSet<'a> {
                 (c, r2.sqrt())
             }
         });
-        if let Some(b) = &mut self.buckets {
-            b.insert(self.shapes.len() - 1, lo, hi);
+        if let Some(g) = &mut self.grid {
+            g.insert(lo, hi);
         }
     }
 
-    /// Builds (or rebuilds) the bucket grid over the shapes known now; later
+    /// Builds (or rebuilds) the spatial index over the shapes known now; later
     /// [`ObstacleSet::push`]es keep it up to date.
     pub fn build_index(&mut self) {
         self.build_index_until(&Deadline::never()).expect("no deadline, no stop");
@@ -201,17 +203,39 @@ impl<'a> ObstacleSet<'a> {
     /// As [`ObstacleSet::build_index`], stopping at `deadline` (the index is then left
     /// as it was).
     pub fn build_index_until(&mut self, deadline: &Deadline) -> Result<(), Stop> {
-        self.buckets = Buckets::build_until(&self.boxes, deadline)?;
+        self.grid = BoxGrid::build_until(&self.boxes, self.dim, self.inflation, deadline)?;
         Ok(())
     }
 
-    /// Calls `f` with (a superset of) the shapes whose box is within `reach` of `p`.
+    /// The spatial index, when built (tests look at its cells).
+    #[cfg(test)]
+    pub(crate) fn index(&self) -> Option<&BoxGrid> {
+        self.grid.as_ref()
+    }
+
+    /// An index of `shapes` alone (no map), inflated by `inflation`, indexed when they
+    /// are 32 or more (fewer are scanned as fast), stopping at `deadline`.
+    pub fn of_shapes_until(
+        shapes: &[&'a Shape],
+        dim: usize,
+        inflation: f64,
+        deadline: &Deadline,
+    ) -> Result<Self, Stop> {
+        let mut s = Self::empty(dim, inflation);
+        shapes.iter().for_each(|sh| s.push(sh));
+        if s.len() >= 32 {
+            s.build_index_until(deadline)?;
+        }
+        Ok(s)
+    }
+
+    /// Calls `f` with (a superset of) the shapes whose clearance at `p` may be `<= range`:
+    /// those whose grown box meets the square of half-side `range` around `p`.
     #[inline]
-    fn candidates(&self, p: P3, reach: f64, mut f: impl FnMut(usize)) {
-        if let Some(b) = &self.buckets {
-            if reach.is_finite()
-                && b.query(&self.boxes, [p[0] - reach, p[1] - reach], [p[0] + reach, p[1] + reach], &mut f)
-            {
+    fn candidates(&self, p: P3, range: f64, mut f: impl FnMut(usize)) {
+        if let Some(g) = &self.grid {
+            let r = range.max(0.0);
+            if g.rect(&self.boxes, [p[0] - r, p[1] - r], [p[0] + r, p[1] + r], &mut f) {
                 return;
             }
         }
@@ -240,24 +264,18 @@ impl<'a> ObstacleSet<'a> {
         self.inflation
     }
 
-    /// Lower bound of the distance from `p` to the bounding box of shape `i`.
+    /// A lower bound of shape `i`'s clearance at `p`, by its box ([`clearance_bound`]).
     #[inline]
-    fn box_distance(&self, i: usize, p: P3) -> f64 {
-        let (lo, hi) = self.boxes[i];
-        let mut s = 0.0;
-        for k in 0..self.dim {
-            let e = (lo[k] - p[k]).max(p[k] - hi[k]).max(0.0);
-            s += e * e;
-        }
-        s.sqrt()
+    fn bound(&self, i: usize, p: P3) -> f64 {
+        clearance_bound(self.boxes[i], p, self.dim, self.inflation)
     }
 
     /// Calls `f` with every obstacle whose clearance at `p` may be `<= range`.
     #[inline]
     pub fn for_each_within(&self, p: P3, range: f64, mut f: impl FnMut(Sample)) {
         let reach = range + self.inflation;
-        self.candidates(p, reach, |i| {
-            if self.box_distance(i, p) > reach {
+        self.candidates(p, range, |i| {
+            if self.bound(i, p) > range {
                 return;
             }
             let (d, n) = self.shapes[i].signed_distance(p, self.dim);
@@ -285,15 +303,22 @@ impl<'a> ObstacleSet<'a> {
         }
     }
 
-    /// `min(cap, min_i d_i(p) - inflation)`: the clearance at `p`, exact up to `cap`.
+    /// `min(cap, min_i d_i(p) - inflation)`: the clearance at `p`, exact up to `cap`
+    /// (inside obstacles too: the deepest of those holding `p`). With the index, by rings
+    /// of cells around `p` ([`crate::shape_index`]): the same value as the scan over
+    /// every shape, whose cost does not grow with the number of far shapes.
     #[inline]
     pub fn clearance(&self, p: P3, cap: f64) -> f64 {
-        let mut best = cap;
-        self.candidates(p, cap + self.inflation, |i| {
-            if self.box_distance(i, p) - self.inflation >= best {
-                return;
+        let eval = |i: usize| self.shapes[i].signed_distance(p, self.dim).0 - self.inflation;
+        let indexed = self.grid.as_ref().and_then(|g| g.nearest(&self.boxes, p, cap, eval));
+        let mut best = indexed.unwrap_or_else(|| {
+            let mut best = cap;
+            for i in 0..self.shapes.len() {
+                if self.bound(i, p) < best {
+                    best = best.min(eval(i));
+                }
             }
-            best = best.min(self.shapes[i].signed_distance(p, self.dim).0 - self.inflation);
+            best
         });
         if let Some(field) = self.field {
             best = best.min(field.sample(p).0 - self.inflation);
@@ -325,14 +350,8 @@ impl<'a> ObstacleSet<'a> {
     /// that (conservative).
     pub fn segment_clear(&self, a: P3, b: P3) -> bool {
         let l = dist(a, b);
-        // A segment much longer than a bucket (a 28 km leg over a city) in pieces of two
-        // buckets: each piece's query covers a few buckets instead of the whole world, and
-        // the segment is clear exactly when every piece is.
-        let pieces = self.pieces(l);
-        for k in 0..pieces {
-            if !self.shapes_clear(piece_end(a, b, k, pieces), piece_end(a, b, k + 1, pieces)) {
-                return false;
-            }
+        if !self.shapes_clear(a, b) {
+            return false;
         }
         if self.field.is_none() && self.voxels.is_none() {
             return true;
@@ -343,35 +362,21 @@ impl<'a> ObstacleSet<'a> {
         crate::shapes::segment_clear_lipschitz(&f, a, f(a), b, f(b), 16)
     }
 
-    /// How many pieces [`ObstacleSet::segment_clear`] cuts a segment of length `l` into:
-    /// 1 unless it spans more than four buckets.
-    #[inline]
-    fn pieces(&self, l: f64) -> usize {
-        match &self.buckets {
-            Some(bk) if l > 4.0 * bk.cell => (l / (2.0 * bk.cell)).ceil().min(1e6) as usize,
-            _ => 1,
-        }
-    }
-
     /// The shapes' part of [`ObstacleSet::segment_clear`]: one by one, exactly
-    /// (`Shape::segment_clear`), after a bounding-ball test; the candidates are the shapes
-    /// whose box meets the segment's box.
+    /// (`Shape::segment_clear`), after a bounding-ball test; with the index, only the
+    /// shapes whose grown box the segment meets, found along the cells its x-y shadow
+    /// crosses (a 28 km link over a city visits a few hundred cells).
     fn shapes_clear(&self, a: P3, b: P3) -> bool {
-        let reach = 0.5 * dist(a, b) + self.inflation;
-        let mid = scale(add(a, b), 0.5);
-        let mut clear = true;
-        self.candidates(mid, reach, |i| {
-            if !clear {
-                return;
-            }
+        let clear_of = |i: usize| {
             let (c, r) = self.balls[i];
             let r = r + self.inflation;
-            if r.is_finite() && self.flat_distance2(c, a, b) >= r * r {
-                return;
-            }
-            clear = self.shapes[i].segment_clear(a, b, self.inflation, self.dim);
-        });
-        clear
+            (r.is_finite() && self.flat_distance2(c, a, b) >= r * r)
+                || self.shapes[i].segment_clear(a, b, self.inflation, self.dim)
+        };
+        if let Some(clear) = self.grid.as_ref().and_then(|g| g.walk(&self.boxes, a, b, clear_of)) {
+            return clear;
+        }
+        (0..self.shapes.len()).all(clear_of)
     }
 
     /// A lower bound of the smallest clearance (signed distance minus inflation) along
@@ -401,24 +406,27 @@ impl<'a> ObstacleSet<'a> {
         best
     }
 
-    /// The shapes' part of [`ObstacleSet::segment_min_clearance`]. With the bucket grid,
+    /// The shapes' part of [`ObstacleSet::segment_min_clearance`]. With the index,
     /// the shapes whose box meets the square of half-side `reach` around the segment's
     /// midpoint first: every other shape is farther than `reach - |ab| / 2` from each
     /// point of the segment, so once the minimum found is within that, it is the
     /// minimum over all (the same value: the same exact distances, fewer of them);
     /// otherwise `reach` doubles, and a query too wide for the grid scans every shape.
     fn shapes_min_clearance(&self, a: P3, b: P3) -> f64 {
-        if let Some(bk) = &self.buckets {
+        if let Some(g) = &self.grid {
             let half = 0.5 * dist(a, b);
             let mid = scale(add(a, b), 0.5);
-            let mut reach = half + self.inflation + bk.cell;
+            let mut reach = half + self.inflation + g.cell;
             let mut near = Vec::new();
             while reach.is_finite() {
                 near.clear();
-                let ok = bk.query(
+                // The grown boxes meeting the square of half-side `reach - inflation`
+                // hold every shape whose box meets the square of half-side `reach`.
+                let r = reach - self.inflation;
+                let ok = g.rect(
                     &self.boxes,
-                    [mid[0] - reach, mid[1] - reach],
-                    [mid[0] + reach, mid[1] + reach],
+                    [mid[0] - r, mid[1] - r],
+                    [mid[0] + r, mid[1] + r],
                     &mut |i| near.push(i),
                 );
                 if !ok {
@@ -484,11 +492,16 @@ impl<'a> ObstacleSet<'a> {
     }
 }
 
-/// The exact clearance of each of `points` in `world` (the signed distance to the nearest
-/// obstacle surface, no inflation: what [`World::clearance`] gives one point), through
-/// the bucket index built once for all of them: a query looks at the shapes within a
-/// reach that doubles until the nearest is inside it, so it visits the shapes near its
-/// point, not every shape of the world (`Scenario.clearance_at` on an array).
+/// The clearance of each of `points` in `world`: the signed distance to the nearest
+/// obstacle surface, no inflation, what [`World::clearance`] gives one point
+/// (`Scenario.clearance_at` on an array), to the bit. It is the point clearance of
+/// [`ObstacleSet::from_world`] at inflation 0, built once for all the points: the shapes
+/// through the spatial index (a query visits the cells around its point, not every
+/// shape), and a grid world's map by its interpolated distance field, as
+/// [`World::clearance`] measures it (no memory budget, as there). That is not
+/// [`ObstacleSet::truth`], on purpose: the final checks measure a map by exact cell-box
+/// distances (a certificate); this answers what the world reports at a point. The two
+/// agree on the shapes.
 ///
 /// ```
 /// use skyroute_core::shapes::Shape;
@@ -505,47 +518,11 @@ impl<'a> ObstacleSet<'a> {
 ///            pts.iter().map(|&p| w.clearance(p).to_bits()).collect::<Vec<_>>());
 /// ```
 pub fn clearances(world: &World, points: &[P3]) -> Vec<f64> {
-    let mut set = ObstacleSet::empty(world.dim, 0.0);
-    for i in world.distinct_obstacles() {
-        set.push(&world.obstacles[i]);
-    }
-    if set.len() >= 32 {
-        set.build_index();
-    }
-    let start = set.buckets.as_ref().map_or(f64::INFINITY, |b| 0.5 * b.cell);
-    let span = (0..world.dim).map(|k| world.bounds[k][1] - world.bounds[k][0]).fold(0.0, f64::max);
-    points
-        .iter()
-        .map(|&p| {
-            let mut cap = start;
-            let mut d = loop {
-                let d = set.clearance(p, cap);
-                // Below the cap: the nearest shape's box was within reach, so d is exact.
-                if d < cap || !cap.is_finite() {
-                    break d;
-                }
-                cap = if cap > 4.0 * span { f64::INFINITY } else { 2.0 * cap };
-            };
-            if d < 0.0 {
-                // Inside: the deepest of the shapes holding `p` (the box bound that prunes
-                // the search outside is no bound on a depth).
-                set.candidates(p, 0.0, |i| d = d.min(set.shapes[i].signed_distance(p, set.dim).0));
-            }
-            match &world.map {
-                Some(m) => d.min(m.surface_distance(p)),
-                None => d,
-            }
-        })
-        .collect()
-}
-
-/// The end of piece `j` of `n` equal pieces of `a`-`b` (`a` and `b` themselves at the ends).
-#[inline]
-fn piece_end(a: P3, b: P3, j: usize, n: usize) -> P3 {
-    match j {
-        0 => a,
-        j if j == n => b,
-        _ => crate::geom::lerp(a, b, j as f64 / n as f64),
+    let unbounded = Limits::new(Deadline::never(), MemoryBudget::from_bytes(u64::MAX));
+    match ObstacleSet::from_world_within(world, 0.0, &unbounded) {
+        Ok(set) => points.iter().map(|&p| set.clearance(p, f64::INFINITY)).collect(),
+        // Never with no deadline and no memory bound; the scan gives the same values.
+        Err(_) => points.iter().map(|&p| world.clearance(p)).collect(),
     }
 }
 
@@ -624,7 +601,7 @@ mod tests {
             plain.push(s);
         }
         indexed.build_index();
-        assert!(indexed.buckets.is_some() && plain.buckets.is_none());
+        assert!(indexed.grid.is_some() && plain.grid.is_none());
         for _ in 0..500 {
             let a = [next() * 520.0 - 10.0, next() * 520.0 - 10.0, 0.0];
             let len = if next() < 0.5 { 3.0 } else { 200.0 };

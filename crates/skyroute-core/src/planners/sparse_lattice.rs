@@ -1,8 +1,9 @@
 //! The sparse planning path of `astar` and `theta_star` (`grid = "sparse"`, or `"auto"`
 //! on a large world): the same lattice as the dense grid (nodes at
 //! `world.bounds.min + i * world.resolution`, 8- or 26-connected), never rasterised.
-//! A node is evaluated the first time the search sees it, from a spatial index of the
-//! exact inflated shapes ([`ShapeGrid`]) and the altitude band over the terrain, and
+//! A node is evaluated the first time the search sees it, from the exact inflated shapes
+//! ([`ObstacleSet`], through the one spatial index of shapes) and the altitude band over
+//! the terrain, and
 //! interned ([`NodeTable`]): memory and time follow the nodes the search touches, not the
 //! world's volume.
 //!
@@ -16,7 +17,7 @@
 //!   its whole length (`Scenario::segment_altitude_ok`).
 //! - `theta_star` (`ANY = true`, Lazy Theta*): a node is free when it keeps the plain
 //!   inflation; every link is verified before it is used, by the node margins where they
-//!   prove it clear, else by the exact segment test ([`ShapeGrid::segment_clear`]) and the
+//!   prove it clear, else by the exact segment test ([`ObstacleSet::segment_clear`]) and the
 //!   exact band test over the terrain. Long links walk only the index cells they cross.
 //!
 //! The engine is the one generic A* ([`AStar`]); the graph interns ids as it goes
@@ -35,9 +36,9 @@ use crate::scenario::{PlannerConfig, Scenario};
 use crate::search::lattice::{moves, nbit, Lattice};
 use crate::search::sparse::{NodeTable, MAX_XY, MAX_Z};
 use crate::search::{AStar, Graph, SearchLimits, SearchStatus};
-use crate::shape_grid::ShapeGrid;
 use crate::shapes::Shape;
-use crate::termination::{Limits, Stop};
+use crate::termination::{Deadline, Limits, Stop};
+use crate::validity::ObstacleSet;
 use std::cell::RefCell;
 
 /// Bytes a sparse search holds per interned node, about: the table (key, map slot), the
@@ -72,7 +73,7 @@ pub struct SparseOptions {
 /// The world's lattice as a lazy search graph. `ANY`: Lazy Theta*'s any-angle links.
 pub struct SparseGraph<'a, const ANY: bool> {
     scn: &'a Scenario,
-    shapes: &'a ShapeGrid<'a>,
+    shapes: &'a ObstacleSet<'a>,
     cost: CostModel,
     dim: usize,
     origin: P3,
@@ -103,7 +104,7 @@ pub struct SparseGraph<'a, const ANY: bool> {
 impl<'a, const ANY: bool> SparseGraph<'a, ANY> {
     /// The lazy graph of `scn`'s lattice, its obstacles in `shapes` (inflated by the
     /// UAV). Errors: a lattice too large for the packed node keys.
-    pub fn new(scn: &'a Scenario, shapes: &'a ShapeGrid<'a>, opts: SparseOptions) -> Result<Self> {
+    pub fn new(scn: &'a Scenario, shapes: &'a ObstacleSet<'a>, opts: SparseOptions) -> Result<Self> {
         let w = &scn.world;
         let dim = w.dim;
         let res = w.resolution;
@@ -334,7 +335,7 @@ impl<const ANY: bool> SparseGraph<'_, ANY> {
     /// is dropped. Sweeps repeat until one gains less than 1e-7 of the cost (at most 16),
     /// or the deadline passes. The lattice leaves a vertex up to half a cell off the
     /// tangent of the corner it turns round; this takes most of that back.
-    fn tighten(&self, pts: &mut Vec<P3>, deadline: &crate::termination::Deadline) {
+    fn tighten(&self, pts: &mut Vec<P3>, deadline: &Deadline) {
         for _ in 0..16 {
             if pts.len() < 3 || deadline.passed() {
                 return;
@@ -491,7 +492,7 @@ pub fn plan_within(
     let inflation = scn.uav.inflation();
     let distinct = scn.world.distinct_obstacles_until(&deadline)?;
     let refs: Vec<&Shape> = distinct.iter().map(|&i| &scn.world.obstacles[i]).collect();
-    let shapes = ShapeGrid::new(&refs, scn.world.dim, inflation);
+    let shapes = ObstacleSet::of_shapes_until(&refs, scn.world.dim, inflation, &deadline)?;
     deadline.check("building the obstacle index")?;
     if any_angle {
         let g = SparseGraph::<true>::new(scn, &shapes, opts)?;
@@ -603,7 +604,8 @@ pub fn escape(
     opts: SparseOptions,
     limits: &SearchLimits,
 ) -> Result<Option<Escape>> {
-    let index = ShapeGrid::new(shapes, scn.world.dim, scn.uav.inflation());
+    let index = ObstacleSet::of_shapes_until(shapes, scn.world.dim, scn.uav.inflation(), &Deadline::never())
+        .map_err(Stop::into_error)?;
     let mut graph = SparseGraph::<false>::new(scn, &index, opts)?;
     let (Some(s), true) = (graph.connect(from), graph.set_goal(scn.goal)) else { return Ok(None) };
     let found = AStar::new().run(&graph, s, limits)?;
