@@ -20,7 +20,9 @@
 //! ```
 
 use crate::geom::P3;
+use crate::shape_index::{segment_meets_box, BoxGrid};
 use crate::shapes::Shape;
+use crate::termination::Deadline;
 use crate::terrain::{Terrain, BLOCK};
 
 /// True when `shape` is solid matter that blocks a sight line (see the module doc).
@@ -31,19 +33,89 @@ pub fn masks(shape: &Shape) -> bool {
 /// True when the sight line from `eye` to `p` is clear of the terrain and of every
 /// solid obstacle (3D). Touching the ground or an obstacle's surface still sees. An
 /// obstacle that holds the eye itself (the radar's own building or tower) does not mask.
+/// Every obstacle is looked at; for many sight lines over many obstacles, build a
+/// [`Sight`] once (the same answers through the spatial index).
 pub fn clear(terrain: Option<&Terrain>, obstacles: &[Shape], eye: P3, p: P3) -> bool {
     if let Some(t) = terrain {
         if !above_terrain(t, eye, p) {
             return false;
         }
     }
-    let lo = [eye[0].min(p[0]), eye[1].min(p[1]), eye[2].min(p[2])];
-    let hi = [eye[0].max(p[0]), eye[1].max(p[1]), eye[2].max(p[2])];
-    obstacles.iter().filter(|s| masks(s)).all(|s| {
-        let (a, b) = s.aabb();
-        let apart = (0..3).any(|k| b[k] < lo[k] || a[k] > hi[k]);
-        apart || s.segment_clear(eye, p, 0.0, 3) || s.signed_distance(eye, 3).0 < 0.0
-    })
+    obstacles.iter().filter(|s| masks(s)).all(|s| !blocks(s, s.aabb(), eye, p))
+}
+
+/// True when solid `shape` (bounding box `aabb`) blocks the sight line from `eye` to `p`:
+/// the segment meets the shape's box, enters the shape (exact, zero inflation) and the
+/// eye is not inside it.
+#[inline]
+fn blocks(shape: &Shape, aabb: (P3, P3), eye: P3, p: P3) -> bool {
+    segment_meets_box(aabb, 0.0, eye, p, 3) && !shape.segment_clear(eye, p, 0.0, 3) && shape.signed_distance(eye, 3).0 >= 0.0
+}
+
+/// The sight lines over one list of obstacles: its solid ones ([`masks`]) in the spatial
+/// index of shapes ([`crate::shape_index`]), built once, so a sight line looks only at the
+/// obstacles whose boxes the cells along its shadow hold (a radar over a city of 50,000
+/// buildings tests a few, not all). It keeps indices, not borrows (a world caches one,
+/// [`crate::world::World::threat_density`]): each query is given the list it was built
+/// from, and answers as [`clear`] does.
+///
+/// ```
+/// use skyroute_core::line_of_sight::{clear, Sight};
+/// use skyroute_core::shapes::Shape;
+/// let city: Vec<Shape> = (0..400)
+///     .map(|i| {
+///         let (x, y) = ((i % 20) as f64 * 30.0, (i / 20) as f64 * 30.0);
+///         Shape::Box { min: [x, y, 0.0], max: [x + 10.0, y + 10.0, 25.0] }
+///     })
+///     .collect();
+/// let sight = Sight::new(&city);
+/// let eye = [-20.0, -20.0, 30.0];
+/// for p in [[305.0, 305.0, 10.0], [305.0, 305.0, 40.0], [590.0, 15.0, 5.0]] {
+///     assert_eq!(sight.clear(None, &city, eye, p), clear(None, &city, eye, p));
+/// }
+/// assert!(!sight.clear(None, &city, eye, [305.0, 305.0, 10.0]));
+/// assert!(sight.clear(None, &city, eye, [305.0, 305.0, 40.0]));
+/// ```
+#[derive(Debug, Clone)]
+pub struct Sight {
+    /// The length of the list it indexes.
+    len: usize,
+    /// The solid obstacles: their indices in the list, their boxes, the index over them.
+    solid: Vec<u32>,
+    boxes: Vec<(P3, P3)>,
+    grid: Option<BoxGrid>,
+}
+
+impl Sight {
+    /// The sight lines over the solid ones of `obstacles`.
+    pub fn new(obstacles: &[Shape]) -> Self {
+        let solid: Vec<u32> = (0..obstacles.len()).filter(|&i| masks(&obstacles[i])).map(|i| i as u32).collect();
+        let boxes: Vec<(P3, P3)> = solid.iter().map(|&i| obstacles[i as usize].aabb()).collect();
+        let grid = if boxes.len() >= 32 {
+            BoxGrid::build_until(&boxes, 3, 0.0, &Deadline::never()).ok().flatten()
+        } else {
+            None
+        };
+        Sight { len: obstacles.len(), solid, boxes, grid }
+    }
+
+    /// As [`clear`] (the same answer), through the index; `obstacles` is the list it was
+    /// built from (another list of another length is scanned whole).
+    pub fn clear(&self, terrain: Option<&Terrain>, obstacles: &[Shape], eye: P3, p: P3) -> bool {
+        if obstacles.len() != self.len {
+            return clear(terrain, obstacles, eye, p);
+        }
+        if let Some(t) = terrain {
+            if !above_terrain(t, eye, p) {
+                return false;
+            }
+        }
+        let free = |i: usize| !blocks(&obstacles[self.solid[i] as usize], self.boxes[i], eye, p);
+        if let Some(seen) = self.grid.as_ref().and_then(|g| g.walk(&self.boxes, eye, p, free)) {
+            return seen;
+        }
+        (0..self.solid.len()).all(free)
+    }
 }
 
 /// Calls `piece(t0, t1)` for the pieces of `[t_start, t_end]` of the segment `a`-`b`
@@ -186,6 +258,50 @@ mod tests {
         assert!(!clear(None, &obstacles, eye, [100.0, 0.0, 10.0]));
         // Above the wall, and through the full-height no-fly zone (not matter).
         assert!(clear(None, &obstacles, eye, [100.0, 0.0, 60.0]));
+    }
+
+    /// The indexed sight lines answer as the scan of every obstacle: over a terrain and a
+    /// city of 600 buildings, with slabs (not solid) among them and eyes inside buildings.
+    #[test]
+    fn the_indexed_sight_answers_as_the_scan() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
+        let (nx, ny, res) = (31, 31, 20.0);
+        let h: Vec<f64> = (0..nx * ny).map(|i| 15.0 * (((i % nx) as f64 / 4.0).sin() + 1.0)).collect();
+        let t = Terrain::new([0.0, 0.0], res, nx, ny, h).unwrap();
+        let mut city = Vec::new();
+        for _ in 0..600 {
+            let (x, y) = (rng.random_range(0.0..590.0), rng.random_range(0.0..590.0));
+            let (w, d, z) = (rng.random_range(4.0..15.0), rng.random_range(4.0..15.0), rng.random_range(10.0..70.0));
+            city.push(Shape::Box { min: [x, y, 0.0], max: [x + w, y + d, z] });
+        }
+        city.push(Shape::Slab {
+            vertices: vec![[100.0, 100.0], [400.0, 100.0], [250.0, 400.0]],
+            holes: vec![],
+            floor: 0.0,
+            ceiling: 300.0,
+        });
+        city.push(Shape::Cylinder { center: [300.0, 300.0, 0.0], radius: 30.0, height: 80.0 });
+        let sight = Sight::new(&city);
+        assert!(sight.grid.is_some());
+        let (mut seen, mut hidden) = (0, 0);
+        for k in 0..4000 {
+            let eye = if k % 4 == 0 {
+                [300.0, 300.0, 40.0] // inside the tower: it does not mask itself
+            } else {
+                [rng.random_range(-50.0..650.0), rng.random_range(-50.0..650.0), rng.random_range(0.0..120.0)]
+            };
+            let p = [rng.random_range(-50.0..650.0), rng.random_range(-50.0..650.0), rng.random_range(0.0..120.0)];
+            for terrain in [None, Some(&t)] {
+                let want = clear(terrain, &city, eye, p);
+                assert_eq!(sight.clear(terrain, &city, eye, p), want, "{eye:?} -> {p:?}");
+                if want {
+                    seen += 1;
+                } else {
+                    hidden += 1;
+                }
+            }
+        }
+        assert!(seen > 1000 && hidden > 1000, "{seen} seen, {hidden} hidden");
     }
 
     #[test]

@@ -8,7 +8,7 @@ use crate::threat::{total_density, Threat};
 use serde::Serialize;
 use std::collections::hash_map::{Entry, HashMap};
 use std::hash::{BuildHasherDefault, Hasher};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 /// A fast hasher of machine words (the bits of bounding boxes; no adversary can make
 /// them collide more than equal boxes already do, and those are compared anyway).
@@ -49,6 +49,11 @@ pub struct World {
     pub map_source: Option<String>,
     /// A terrain height map (3D): the ground under the altitude band.
     pub terrain: Option<crate::terrain::Terrain>,
+    /// The sight lines of the masked threats over the obstacles, indexed at the first
+    /// masked query ([`crate::line_of_sight::Sight`]); [`World::clear_caches`] after
+    /// changing the obstacles.
+    #[serde(skip)]
+    sight: OnceLock<Arc<crate::line_of_sight::Sight>>,
 }
 
 /// The nearest obstacle to a point.
@@ -74,7 +79,14 @@ impl World {
             map: None,
             map_source: None,
             terrain: None,
+            sight: OnceLock::new(),
         }
+    }
+
+    /// Forgets what was computed from the obstacles (the sight-line index): call it after
+    /// changing them.
+    pub fn clear_caches(&mut self) {
+        self.sight = OnceLock::new();
     }
 
     /// True when `p` is inside the bounds (inclusive).
@@ -170,12 +182,17 @@ impl World {
         match t.mask {
             Some(m)
                 if d > 0.0
-                    && !crate::line_of_sight::clear(self.terrain.as_ref(), &self.obstacles, self.antenna(t, m), p) =>
+                    && !self.sight().clear(self.terrain.as_ref(), &self.obstacles, self.antenna(t, m), p) =>
             {
                 0.0
             }
             _ => d,
         }
+    }
+
+    /// The sight-line index of the obstacles, built once.
+    fn sight(&self) -> &crate::line_of_sight::Sight {
+        self.sight.get_or_init(|| Arc::new(crate::line_of_sight::Sight::new(&self.obstacles)))
     }
 
     /// Where the antenna of a masked threat is: `mast_height` above the ground (the

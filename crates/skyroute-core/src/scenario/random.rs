@@ -14,6 +14,7 @@ impl Scenario {
         };
         spec.seed = seed;
         self.world.obstacles.truncate(self.fixed_obstacles);
+        self.world.clear_caches();
         self.generate(&spec)?;
         self.validate_obstacles()?;
         self.random = Some(spec);
