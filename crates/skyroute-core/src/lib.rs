@@ -31,6 +31,7 @@ pub mod geom;
 pub mod grid;
 pub mod json_text;
 pub mod line_of_sight;
+pub mod link_memo;
 pub mod movingai;
 pub mod params;
 pub mod plan;

@@ -56,6 +56,7 @@ use crate::cost::CostModel;
 use crate::error::Result;
 use crate::geom::{dist, polyline_length, P3};
 use crate::grid::Grid;
+use crate::link_memo::LinkMemo;
 use crate::params::{GridChoice, ParamKind, ParamReader, ParamSpec, GRID, HEURISTIC_WEIGHT};
 use crate::plan::{Event, EventKind, Plan, Source, Status};
 use crate::scenario::{PlannerConfig, Scenario};
@@ -97,6 +98,9 @@ pub struct ThetaGraph<'a> {
     /// The last `from` of [`Graph::direct_cost`] and its point: Lazy Theta* links all
     /// successors of an expansion to the same grandparent.
     from_cache: Cell<(u32, P3)>,
+    /// The position-dependent costs of the links asked for ([`LinkMemo`]: the engine
+    /// prices one grandparent's link to a node from each expansion that generates it).
+    links: LinkMemo,
 }
 
 /// What a graph with exact links needs besides the certified grid.
@@ -225,6 +229,7 @@ impl<'a> ThetaGraph<'a> {
             goal_p: grid.point(goal),
             h_scale: cost.w_fuel * cost.fuel_per_m,
             from_cache: Cell::new((u32::MAX, [0.0; 3])),
+            links: LinkMemo::new(if plain { 4 } else { 16 }),
             lat,
         };
         g.goal = g.id(goal);
@@ -445,12 +450,10 @@ impl Graph for ThetaGraph<'_> {
 
     #[inline]
     fn direct_cost(&self, from: u32, to: u32) -> f64 {
-        let a = self.link_start(from);
-        let b = self.point(to);
         if self.plain {
-            self.cost.w_fuel * self.cost.segment_fuel(a, b)
+            self.cost.w_fuel * self.cost.segment_fuel(self.link_start(from), self.point(to))
         } else {
-            self.segment_cost(a, b)
+            self.links.get(from, to, |from, to| self.segment_cost(self.link_start(from), self.point(to)))
         }
     }
 
