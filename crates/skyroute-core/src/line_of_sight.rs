@@ -49,7 +49,9 @@ pub fn clear(terrain: Option<&Terrain>, obstacles: &[Shape], eye: P3, p: P3) -> 
 /// eye is not inside it.
 #[inline]
 fn blocks(shape: &Shape, aabb: (P3, P3), eye: P3, p: P3) -> bool {
-    segment_meets_box(aabb, 0.0, eye, p, 3) && !shape.segment_clear(eye, p, 0.0, 3) && shape.signed_distance(eye, 3).0 >= 0.0
+    segment_meets_box(aabb, 0.0, eye, p, 3)
+        && !shape.segment_clear(eye, p, 0.0, 3)
+        && shape.signed_distance(eye, 3).0 >= 0.0
 }
 
 /// The sight lines over one list of obstacles: its solid ones ([`masks`]) in the spatial

@@ -33,7 +33,10 @@ impl LinkMemo {
     /// A memo of `2^bits` slots (`bits` clamped to 4..=24), all empty.
     pub fn new(bits: u32) -> Self {
         let bits = bits.clamp(4, 24);
-        LinkMemo { slots: (0..1usize << bits).map(|_| Cell::new((u32::MAX, u32::MAX, 0.0))).collect(), shift: 64 - bits }
+        LinkMemo {
+            slots: (0..1usize << bits).map(|_| Cell::new((u32::MAX, u32::MAX, 0.0))).collect(),
+            shift: 64 - bits,
+        }
     }
 
     /// `f(a, b)`, computed at most once while the pair keeps its slot. The pair

@@ -21,8 +21,8 @@
 use crate::error::Result;
 use crate::geom::{add, dist, dot, scale, sub, unit, P3};
 use crate::grid::DistanceField;
-use crate::shape_index::{clearance_bound, BoxGrid};
 pub use crate::shape_index::ShapeIndex;
+use crate::shape_index::{clearance_bound, BoxGrid};
 use crate::shapes::Shape;
 use crate::termination::{Deadline, Limits, MemoryBudget, Stop};
 pub use crate::voxel_set::VoxelSet;
@@ -423,12 +423,7 @@ impl<'a> ObstacleSet<'a> {
                 // The grown boxes meeting the square of half-side `reach - inflation`
                 // hold every shape whose box meets the square of half-side `reach`.
                 let r = reach - self.inflation;
-                let ok = g.rect(
-                    &self.boxes,
-                    [mid[0] - r, mid[1] - r],
-                    [mid[0] + r, mid[1] + r],
-                    &mut |i| near.push(i),
-                );
+                let ok = g.rect(&self.boxes, [mid[0] - r, mid[1] - r], [mid[0] + r, mid[1] + r], &mut |i| near.push(i));
                 if !ok {
                     break;
                 }

@@ -181,8 +181,7 @@ impl World {
         let d = t.density(p, self.dim);
         match t.mask {
             Some(m)
-                if d > 0.0
-                    && !self.sight().clear(self.terrain.as_ref(), &self.obstacles, self.antenna(t, m), p) =>
+                if d > 0.0 && !self.sight().clear(self.terrain.as_ref(), &self.obstacles, self.antenna(t, m), p) =>
             {
                 0.0
             }

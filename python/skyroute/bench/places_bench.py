@@ -7,11 +7,16 @@ height rules and the core's own validation of every polygon). Prints the times.
     python -m skyroute.bench.places_bench --buildings 50000 --size-m 10000 --dem-m 30
 
 It also times ``--queries`` clearance queries (one array call of
-``Scenario.clearance_at``) and one ``--planner`` plan corner to corner over that world.
+``Scenario.clearance_at``: the core's spatial index of shapes, built once for the call and
+counted in the time), ``--scan-queries`` of them one by one through the scan of every
+shape (``World::clearance``, the scalar ``clearance_at``: the peer of the same run, so the
+ratio holds whatever the machine's load), and one ``--planner`` plan corner to corner over
+that world. ``--json`` prints the numbers as JSON too.
 
 Needs the ``gis`` extra. A benchmark, not a timed test.
 
->>> main(["--buildings", "50", "--size-m", "400", "--dem-m", "20", "--queries", "10", "--quiet"])
+>>> main(["--buildings", "50", "--size-m", "400", "--dem-m", "20", "--queries", "10",
+...       "--scan-queries", "5", "--quiet"])
 0
 """
 
@@ -98,7 +103,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--dem-m", type=float, default=0.0, help="DEM cell (m); 0: no terrain")
     ap.add_argument("--resolution", type=float, default=30.0, help="the world's grid (m)")
     ap.add_argument("--queries", type=int, default=100_000, help="clearance queries timed")
+    ap.add_argument("--scan-queries", type=int, default=300, help="queries timed through the scan")
     ap.add_argument("--planner", default="theta_star", help="the plan timed over the world")
+    ap.add_argument("--json", action="store_true", help="print the numbers as JSON too")
     ap.add_argument("--quiet", action="store_true")
     a = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as d:
@@ -137,8 +144,14 @@ h_max_agl = 120.0
         + [rng.uniform(0.0, 200.0, a.queries)]
     )
     t = time.perf_counter()
-    scn.clearance_at(pts)
+    fast = scn.clearance_at(pts)
     t_query = (time.perf_counter() - t) / a.queries
+    # The peer: the scan of every shape, one point at a time (the same values, to the bit).
+    m = max(1, min(a.scan_queries, a.queries))
+    t = time.perf_counter()
+    slow = [scn.clearance_at(float(x), float(y), float(z)) for x, y, z in pts[:m]]
+    t_scan = (time.perf_counter() - t) / m
+    assert np.array_equal(np.asarray(slow), fast[:m]), "the index and the scan disagree"
     t = time.perf_counter()
     plan = skyroute.plan(scn, a.planner)
     t_plan = time.perf_counter() - t
@@ -147,9 +160,21 @@ h_max_agl = 120.0
             f"{len(scn.obstacles)} polygons over {a.size_m:g} m"
             + (f" on a {a.dem_m:g} m DEM" if a.dem_m else "")
             + f": loaded in {t_load:.2f} s (files written in {t_write:.2f} s); "
-            f"{a.queries} clearance queries at {1e6 * t_query:.2f} us each; "
+            f"{a.queries} clearance queries at {1e6 * t_query:.2f} us each "
+            f"(the scan of every shape: {1e6 * t_scan:.1f} us, {t_scan / t_query:.0f}x); "
             f"{a.planner} corner to corner: {plan.status}, {plan.length:.0f} m in {t_plan:.2f} s"
         )
+        if a.json:
+            row = {
+                "polygons": len(scn.obstacles),
+                "load_s": t_load,
+                "query_us": 1e6 * t_query,
+                "scan_query_us": 1e6 * t_scan,
+                "ratio": t_scan / t_query,
+                "plan_status": plan.status,
+                "plan_s": t_plan,
+            }
+            print(json.dumps(row, indent=1))
     return 0
 
 
