@@ -113,8 +113,8 @@ impl Sight {
             }
         }
         let free = |i: usize| !blocks(&obstacles[self.solid[i] as usize], self.boxes[i], eye, p);
-        if let Some(seen) = self.grid.as_ref().and_then(|g| g.walk(&self.boxes, eye, p, free)) {
-            return seen;
+        if let Some(g) = &self.grid {
+            return g.walk(eye, p, free);
         }
         (0..self.solid.len()).all(free)
     }

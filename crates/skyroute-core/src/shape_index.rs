@@ -96,9 +96,63 @@ pub(crate) fn segment_meets_box((lo, hi): (P3, P3), grow: f64, a: P3, b: P3, dim
 /// sides.
 const PAD: f64 = 1e-6;
 
-/// The uniform x-y grid of shape boxes grown by `grow` (module doc). It keeps cell lists
-/// and, per shape, the range of cells it is in; the boxes themselves stay with the caller
-/// and are passed to each query (the same list the index was built and grown from).
+/// The largest `f32` not above `x` (rounded down, so a box stored in `f32` still holds
+/// the shape: its distance stays a lower bound).
+#[inline]
+fn down(x: f64) -> f32 {
+    let f = x as f32;
+    if f as f64 <= x || f.is_nan() {
+        return f;
+    }
+    if f > 0.0 {
+        f32::from_bits(f.to_bits() - 1)
+    } else if f == 0.0 {
+        -f32::from_bits(1)
+    } else {
+        f32::from_bits(f.to_bits() + 1)
+    }
+}
+
+/// The smallest `f32` not below `x`.
+#[inline]
+fn up(x: f64) -> f32 {
+    -down(-x)
+}
+
+/// One shape in a cell list: its bounding box (not grown; in `f32` rounded outwards),
+/// its cells `[x0, x1, y0, y1]` and its index. The box is kept inline and small, so a
+/// query reads a cell's shapes from one short run of memory instead of fetching each
+/// shape's box from a list (a query is bound by memory, not arithmetic).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Entry {
+    lo: [f32; 3],
+    hi: [f32; 3],
+    span: [u16; 4],
+    i: u32,
+}
+
+impl Entry {
+    fn new(lo: P3, hi: P3, span: [u16; 4], i: usize) -> Self {
+        Entry { lo: lo.map(down), hi: hi.map(up), span, i: i as u32 }
+    }
+
+    /// The box, holding the shape's.
+    #[inline]
+    fn aabb(&self) -> (P3, P3) {
+        (self.lo.map(f64::from), self.hi.map(f64::from))
+    }
+
+    #[inline]
+    fn holds(&self, cx: usize, cy: usize) -> bool {
+        let s = self.span;
+        (s[0] as usize..=s[1] as usize).contains(&cx) && (s[2] as usize..=s[3] as usize).contains(&cy)
+    }
+}
+
+/// The uniform x-y grid of shape boxes grown by `grow` (module doc), in compressed rows
+/// (the shapes of cell `c` are `entries[start[c]..start[c + 1]]`), with the z range of
+/// each cell's grown boxes. Shapes added after the build are kept in a list every query
+/// also scans ([`BoxGrid::late_len`]: the owner rebuilds when it grows).
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct BoxGrid {
     dim: usize,
@@ -107,14 +161,15 @@ pub(crate) struct BoxGrid {
     /// The cell edge, metres.
     pub(crate) cell: f64,
     n: [usize; 2],
-    cells: Vec<Vec<u32>>,
-    /// Per cell, the z range of its grown boxes (empty: `[inf, -inf]`).
-    zr: Vec<[f64; 2]>,
-    /// Per shape, its cells `[x0, x1, y0, y1]`.
-    span: Vec<[u32; 4]>,
-    /// A shape inserted after the build lies (partly) outside the grid's extent: the
-    /// walk and the ring search then answer `None` (the caller scans every shape).
-    spill: bool,
+    /// Per cell (and one past the last): where its shapes start in `entries`, and the z
+    /// range of its grown boxes in `f32` rounded outwards (empty: `[inf, -inf]`), side by
+    /// side so a query reads both from one place.
+    head: Vec<(u32, [f32; 2])>,
+    entries: Vec<Entry>,
+    /// The shapes added after the build.
+    late: Vec<Entry>,
+    /// How many shapes it holds.
+    count: usize,
 }
 
 impl BoxGrid {
@@ -173,22 +228,57 @@ impl BoxGrid {
             cell *= 2.0;
         }
         let n = dims(cell);
+        let cells = n[0] * n[1];
         let mut g = BoxGrid {
             dim,
             grow,
             origin: lo,
             cell,
             n,
-            cells: vec![Vec::new(); n[0] * n[1]],
-            zr: vec![[f64::INFINITY, f64::NEG_INFINITY]; n[0] * n[1]],
-            span: Vec::with_capacity(boxes.len()),
-            spill: false,
+            head: vec![(0, [f32::INFINITY, f32::NEG_INFINITY]); cells + 1],
+            entries: Vec::new(),
+            late: Vec::new(),
+            count: boxes.len(),
         };
-        for (lo, hi) in boxes {
+        // Two passes: count per cell, then fill.
+        let spans: Vec<[u16; 4]> = boxes.iter().map(|(a, b)| g.span_of(*a, *b)).collect();
+        for s in &spans {
             ticker.tick(STAGE)?;
-            g.insert(*lo, *hi);
+            for cy in s[2] as usize..=s[3] as usize {
+                for cx in s[0] as usize..=s[1] as usize {
+                    g.head[cx + n[0] * cy + 1].0 += 1;
+                }
+            }
+        }
+        for c in 1..=cells {
+            g.head[c].0 += g.head[c - 1].0;
+        }
+        let mut fill: Vec<u32> = g.head.iter().map(|h| h.0).collect();
+        let blank = Entry { lo: [0.0; 3], hi: [0.0; 3], span: [0; 4], i: 0 };
+        g.entries = vec![blank; g.head[cells].0 as usize];
+        for (i, ((a, b), s)) in boxes.iter().zip(&spans).enumerate() {
+            ticker.tick(STAGE)?;
+            let e = Entry::new(*a, *b, *s, i);
+            for cy in s[2] as usize..=s[3] as usize {
+                for cx in s[0] as usize..=s[1] as usize {
+                    let c = cx + n[0] * cy;
+                    g.entries[fill[c] as usize] = e;
+                    fill[c] += 1;
+                    let z = &mut g.head[c].1;
+                    z[0] = z[0].min(down(a[2] - grow));
+                    z[1] = z[1].max(up(b[2] + grow));
+                }
+            }
         }
         Ok(Some(g))
+    }
+
+    /// The cells `[x0, x1, y0, y1]` of the box `(lo, hi)` grown by `grow` and padded.
+    fn span_of(&self, lo: P3, hi: P3) -> [u16; 4] {
+        let (g, pad) = (self.grow, PAD * self.cell);
+        let (x0, x1) = (self.cell_of(lo[0] - g - pad, 0), self.cell_of(hi[0] + g + pad, 0));
+        let (y0, y1) = (self.cell_of(lo[1] - g - pad, 1), self.cell_of(hi[1] + g + pad, 1));
+        [x0 as u16, x1 as u16, y0 as u16, y1 as u16]
     }
 
     /// The cell index along axis `k` of coordinate `x`, clamped to the grid.
@@ -202,35 +292,30 @@ impl BoxGrid {
         }
     }
 
-    /// Adds the next shape (index `span.len()`), its bounding box `(lo, hi)`.
+    /// The shapes of cell `(cx, cy)`.
+    #[inline]
+    fn cell_entries(&self, c: usize) -> &[Entry] {
+        &self.entries[self.head[c].0 as usize..self.head[c + 1].0 as usize]
+    }
+
+    /// Adds the next shape (index: the count so far), its bounding box `(lo, hi)`, to the
+    /// list every query scans.
     pub(crate) fn insert(&mut self, lo: P3, hi: P3) {
-        let (g, pad) = (self.grow, PAD * self.cell);
-        let (l, h) = ([lo[0] - g, lo[1] - g, lo[2] - g], [hi[0] + g, hi[1] + g, hi[2] + g]);
-        let top = [self.origin[0] + self.n[0] as f64 * self.cell, self.origin[1] + self.n[1] as f64 * self.cell];
-        if !(l[0] >= self.origin[0] && l[1] >= self.origin[1] && h[0] <= top[0] && h[1] <= top[1]) {
-            self.spill = true;
-        }
-        let (x0, x1) = (self.cell_of(l[0] - pad, 0), self.cell_of(h[0] + pad, 0));
-        let (y0, y1) = (self.cell_of(l[1] - pad, 1), self.cell_of(h[1] + pad, 1));
-        let i = self.span.len() as u32;
-        self.span.push([x0 as u32, x1 as u32, y0 as u32, y1 as u32]);
-        for cy in y0..=y1 {
-            for cx in x0..=x1 {
-                let c = cx + self.n[0] * cy;
-                self.cells[c].push(i);
-                let z = &mut self.zr[c];
-                z[0] = z[0].min(l[2]);
-                z[1] = z[1].max(h[2]);
-            }
-        }
+        self.late.push(Entry::new(lo, hi, [u16::MAX, 0, u16::MAX, 0], self.count));
+        self.count += 1;
+    }
+
+    /// How many shapes were added after the build (each query scans them).
+    pub(crate) fn late_len(&self) -> usize {
+        self.late.len()
     }
 
     /// Calls `f` once with every shape whose grown box meets the x-y rectangle
     /// `[qlo, qhi]`; false (and nothing called) when the query covers more cells than
-    /// there are shapes (a scan is as cheap) or a shape spilled out of the grid.
+    /// there are shapes (a scan is as cheap).
     #[inline]
-    pub(crate) fn rect(&self, boxes: &[(P3, P3)], qlo: [f64; 2], qhi: [f64; 2], f: &mut impl FnMut(usize)) -> bool {
-        if self.spill || !(qlo.iter().chain(&qhi).all(|v| v.is_finite())) {
+    pub(crate) fn rect(&self, qlo: [f64; 2], qhi: [f64; 2], f: &mut impl FnMut(usize)) -> bool {
+        if !(qlo.iter().chain(&qhi).all(|v| v.is_finite())) {
             return false;
         }
         if qlo[0] > qhi[0] || qlo[1] > qhi[1] {
@@ -238,87 +323,103 @@ impl BoxGrid {
         }
         let (x0, x1) = (self.cell_of(qlo[0], 0), self.cell_of(qhi[0], 0));
         let (y0, y1) = (self.cell_of(qlo[1], 1), self.cell_of(qhi[1], 1));
-        if (x1 - x0 + 1) * (y1 - y0 + 1) > boxes.len() {
+        if (x1 - x0 + 1) * (y1 - y0 + 1) > self.count {
             return false;
         }
         let g = self.grow;
+        let meets = |e: &Entry| {
+            let (lo, hi) = e.aabb();
+            !(lo[0] - g > qhi[0] || hi[0] + g < qlo[0] || lo[1] - g > qhi[1] || hi[1] + g < qlo[1])
+        };
         for cy in y0..=y1 {
             for cx in x0..=x1 {
-                for &i in &self.cells[cx + self.n[0] * cy] {
-                    let (lo, hi) = boxes[i as usize];
-                    if lo[0] - g > qhi[0] || hi[0] + g < qlo[0] || lo[1] - g > qhi[1] || hi[1] + g < qlo[1] {
-                        continue;
-                    }
+                for e in self.cell_entries(cx + self.n[0] * cy) {
                     // Report a shape once: from the first query cell it is in.
-                    let s = self.span[i as usize];
-                    if (s[0] as usize).max(x0) != cx || (s[2] as usize).max(y0) != cy {
-                        continue;
+                    if meets(e) && (e.span[0] as usize).max(x0) == cx && (e.span[2] as usize).max(y0) == cy {
+                        f(e.i as usize);
                     }
-                    f(i as usize);
                 }
             }
         }
+        self.late.iter().filter(|e| meets(e)).for_each(|e| f(e.i as usize));
         true
     }
 
-    /// `min(cap, min_i eval(i))` over the shapes whose [`clearance_bound`] (box `boxes[i]`,
-    /// the grid's `grow`) is below the best so far, by rings of cells around `p`: the
-    /// same value as that scan over every shape (the pruned ones cannot be below it), for
-    /// any `eval(i) >= clearance_bound(i)`. `None` when a shape spilled out of the grid.
-    pub(crate) fn nearest(
-        &self,
-        boxes: &[(P3, P3)],
-        p: P3,
-        cap: f64,
-        mut eval: impl FnMut(usize) -> f64,
-    ) -> Option<f64> {
-        if self.spill {
-            return None;
-        }
+    /// `min(cap, min_i eval(i))` over the shapes whose [`clearance_bound`] (their box, the
+    /// grid's `grow`) is below the best so far, by rings of cells around `p`: the same
+    /// value as that scan over every shape (the pruned ones cannot be below it), for any
+    /// `eval(i) >= clearance_bound(i)`.
+    ///
+    /// Best first within each batch (`p`'s cell with the shapes added late, then one ring
+    /// at a time): the candidates the cells hold, sorted
+    /// by their bound, are evaluated until the bound reaches the best, so the nearest
+    /// shapes are evaluated first and the rest mostly pruned by their box. A ring none of
+    /// whose cells can be nearer than the best ends the search.
+    pub(crate) fn nearest(&self, p: P3, cap: f64, mut eval: impl FnMut(usize) -> f64) -> f64 {
         let mut best = cap;
         let (px, py) = (self.cell_of(p[0], 0), self.cell_of(p[1], 1));
         let (nx, ny) = (self.n[0], self.n[1]);
         let rmax = px.max(nx - 1 - px).max(py).max(ny - 1 - py);
+        let mut cand: Vec<(f64, u32)> = Vec::with_capacity(32);
         for r in 0..=rmax {
             if r > 0 && self.ring_bound(p, px, py, r) >= best {
                 break;
             }
-            let (x0, x1) = (px.saturating_sub(r), (px + r).min(nx - 1));
-            let (y0, y1) = (py.saturating_sub(r), (py + r).min(ny - 1));
+            cand.clear();
             let mut visit = |cx: usize, cy: usize| {
                 let c = cx + nx * cy;
-                let items = &self.cells[c];
-                if items.is_empty() {
+                let entries = self.cell_entries(c);
+                if entries.is_empty() {
                     return;
                 }
                 let lb = self.cell_bound(c, cx, cy, p);
                 if lb > 0.0 && lb >= best {
                     return;
                 }
-                for &i in items {
-                    let i = i as usize;
-                    if clearance_bound(boxes[i], p, self.dim, self.grow) < best {
-                        best = best.min(eval(i));
+                for e in entries {
+                    let b = clearance_bound(e.aabb(), p, self.dim, self.grow);
+                    if b < best {
+                        cand.push((b, e.i));
                     }
                 }
             };
             if r == 0 {
+                // The first batch: p's cell, and the shapes added late.
                 visit(px, py);
-                continue;
-            }
-            // The ring's rows at y = py -+ r (when in the grid), then its columns between.
-            for cy in [py.wrapping_sub(r), py + r] {
-                if cy < ny {
-                    (x0..=x1).for_each(|cx| visit(cx, cy));
+                for e in &self.late {
+                    let b = clearance_bound(e.aabb(), p, self.dim, self.grow);
+                    if b < best {
+                        cand.push((b, e.i));
+                    }
+                }
+            } else {
+                let (x0, x1) = (px.saturating_sub(r), (px + r).min(nx - 1));
+                let (y0, y1) = (py.saturating_sub(r), (py + r).min(ny - 1));
+                // The ring's rows at y = py -+ r (when in the grid), then its columns between.
+                for cy in [py.wrapping_sub(r), py + r] {
+                    if cy < ny {
+                        (x0..=x1).for_each(|cx| visit(cx, cy));
+                    }
+                }
+                for cx in [px.wrapping_sub(r), px + r] {
+                    if cx < nx {
+                        (y0.max(py.saturating_sub(r - 1))..=y1.min(py + r - 1)).for_each(|cy| visit(cx, cy));
+                    }
                 }
             }
-            for cx in [px.wrapping_sub(r), px + r] {
-                if cx < nx {
-                    (y0.max(py.saturating_sub(r - 1))..=y1.min(py + r - 1)).for_each(|cy| visit(cx, cy));
+            cand.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            let mut prev = u32::MAX;
+            for &(b, i) in &cand {
+                if b >= best {
+                    break;
+                }
+                if i != prev {
+                    best = best.min(eval(i as usize));
+                    prev = i;
                 }
             }
         }
-        Some(best)
+        best
     }
 
     /// A lower bound of the x-y distance from `p` to every cell of ring `r` (Chebyshev
@@ -349,46 +450,42 @@ impl BoxGrid {
             (lo - p[k]).max(p[k] - hi).max(0.0)
         };
         let (dx, dy) = (axis(0, cx), axis(1, cy));
-        let dz = if self.dim == 3 { (self.zr[c][0] - p[2]).max(p[2] - self.zr[c][1]).max(0.0) } else { 0.0 };
+        let z = self.head[c].1;
+        let dz = if self.dim == 3 { (f64::from(z[0]) - p[2]).max(p[2] - f64::from(z[1])).max(0.0) } else { 0.0 };
         (dx * dx + dy * dy + dz * dz).sqrt()
     }
 
     /// Calls `f` with every shape whose grown box meets the segment `a`-`b` (over the
-    /// world's axes), walking the cells its x-y shadow crosses from `a`, until `f` returns
-    /// false; `Some(true)` when it never did, `Some(false)` when it stopped, `None` when a
-    /// shape spilled out of the grid. A shape is reported in the first cell of the walk
-    /// it is in (one it shares with one of the three cells visited before is skipped), so
-    /// each is tested about once.
-    pub(crate) fn walk(&self, boxes: &[(P3, P3)], a: P3, b: P3, mut f: impl FnMut(usize) -> bool) -> Option<bool> {
-        if self.spill {
-            return None;
+    /// world's axes), walking the cells its x-y shadow crosses from `a` (the shapes added
+    /// late first), until `f` returns false; true when it never did. A shape is reported
+    /// in the first cell of the walk it is in (one it shares with one of the three cells
+    /// visited before is skipped), so each is tested about once.
+    pub(crate) fn walk(&self, a: P3, b: P3, mut f: impl FnMut(usize) -> bool) -> bool {
+        for e in &self.late {
+            if segment_meets_box(e.aabb(), self.grow, a, b, self.dim) && !f(e.i as usize) {
+                return false;
+            }
         }
-        let mut last = [usize::MAX; 3];
+        let mut last = [(usize::MAX, usize::MAX); 3];
         let mut visit = |x: i64, y: i64| -> bool {
             if x < 0 || y < 0 || x >= self.n[0] as i64 || y >= self.n[1] as i64 {
                 return true;
             }
             let (x, y) = (x as usize, y as usize);
-            for &i in &self.cells[x + self.n[0] * y] {
-                let i = i as usize;
-                let s = self.span[i];
-                let seen = last.iter().any(|&c| {
-                    c != usize::MAX && {
-                        let (lx, ly) = (c % self.n[0], c / self.n[0]);
-                        (s[0] as usize..=s[1] as usize).contains(&lx) && (s[2] as usize..=s[3] as usize).contains(&ly)
-                    }
-                });
-                if seen || !segment_meets_box(boxes[i], self.grow, a, b, self.dim) {
+            for e in self.cell_entries(x + self.n[0] * y) {
+                if last.iter().any(|&(lx, ly)| lx != usize::MAX && e.holds(lx, ly))
+                    || !segment_meets_box(e.aabb(), self.grow, a, b, self.dim)
+                {
                     continue;
                 }
-                if !f(i) {
+                if !f(e.i as usize) {
                     return false;
                 }
             }
-            last = [x + self.n[0] * y, last[0], last[1]];
+            last = [(x, y), last[0], last[1]];
             true
         };
-        Some(self.cells_along(a, b, &mut visit))
+        self.cells_along(a, b, &mut visit)
     }
 
     /// Calls `visit(cx, cy)` for every cell the x-y shadow of `a`-`b` crosses, in order
@@ -517,7 +614,7 @@ impl ShapeIndex {
         if let Some(g) = &self.grid {
             let r = reach.max(0.0);
             if reach.is_finite()
-                && g.rect(&self.boxes, [p[0] - r, p[1] - r], [p[0] + r, p[1] + r], &mut |i| {
+                && g.rect([p[0] - r, p[1] - r], [p[0] + r, p[1] + r], &mut |i| {
                     if box_near(i) {
                         out.push(i)
                     }

@@ -191,6 +191,11 @@ impl<'a> ObstacleSet<'a> {
         });
         if let Some(g) = &mut self.grid {
             g.insert(lo, hi);
+            // The shapes added after the build are scanned by every query: rebuilt
+            // when they are many (amortised O(1) per shape).
+            if g.late_len() > 64 + self.shapes.len() / 4 {
+                self.build_index();
+            }
         }
     }
 
@@ -235,7 +240,7 @@ impl<'a> ObstacleSet<'a> {
     fn candidates(&self, p: P3, range: f64, mut f: impl FnMut(usize)) {
         if let Some(g) = &self.grid {
             let r = range.max(0.0);
-            if g.rect(&self.boxes, [p[0] - r, p[1] - r], [p[0] + r, p[1] + r], &mut f) {
+            if g.rect([p[0] - r, p[1] - r], [p[0] + r, p[1] + r], &mut f) {
                 return;
             }
         }
@@ -310,7 +315,7 @@ impl<'a> ObstacleSet<'a> {
     #[inline]
     pub fn clearance(&self, p: P3, cap: f64) -> f64 {
         let eval = |i: usize| self.shapes[i].signed_distance(p, self.dim).0 - self.inflation;
-        let indexed = self.grid.as_ref().and_then(|g| g.nearest(&self.boxes, p, cap, eval));
+        let indexed = self.grid.as_ref().map(|g| g.nearest(p, cap, eval));
         let mut best = indexed.unwrap_or_else(|| {
             let mut best = cap;
             for i in 0..self.shapes.len() {
@@ -373,8 +378,8 @@ impl<'a> ObstacleSet<'a> {
             (r.is_finite() && self.flat_distance2(c, a, b) >= r * r)
                 || self.shapes[i].segment_clear(a, b, self.inflation, self.dim)
         };
-        if let Some(clear) = self.grid.as_ref().and_then(|g| g.walk(&self.boxes, a, b, clear_of)) {
-            return clear;
+        if let Some(g) = &self.grid {
+            return g.walk(a, b, clear_of);
         }
         (0..self.shapes.len()).all(clear_of)
     }
@@ -423,7 +428,7 @@ impl<'a> ObstacleSet<'a> {
                 // The grown boxes meeting the square of half-side `reach - inflation`
                 // hold every shape whose box meets the square of half-side `reach`.
                 let r = reach - self.inflation;
-                let ok = g.rect(&self.boxes, [mid[0] - r, mid[1] - r], [mid[0] + r, mid[1] + r], &mut |i| near.push(i));
+                let ok = g.rect([mid[0] - r, mid[1] - r], [mid[0] + r, mid[1] + r], &mut |i| near.push(i));
                 if !ok {
                     break;
                 }
