@@ -596,6 +596,45 @@ impl ShapeIndex {
         Ok(ShapeIndex { dim, boxes, grid })
     }
 
+    /// The index of the shapes whose bounding boxes are `boxes` (index `i` is `boxes[i]`).
+    pub fn of_boxes(boxes: Vec<(P3, P3)>, dim: usize) -> Self {
+        let grid = if boxes.len() >= 32 {
+            BoxGrid::build_until(&boxes, dim, 0.0, &Deadline::never()).ok().flatten()
+        } else {
+            None
+        };
+        ShapeIndex { dim, boxes, grid }
+    }
+
+    /// `min(cap, min_i eval(i))` over the shapes, for an `eval(i)` never below the
+    /// distance from `p` to shape `i`'s box (outside it; anything inside): a signed
+    /// distance. The same value as that scan, looking only at the shapes near `p` (by
+    /// rings of cells, best first, each shape pruned by its box).
+    ///
+    /// ```
+    /// use skyroute_core::shapes::Shape;
+    /// use skyroute_core::validity::ShapeIndex;
+    /// let shapes: Vec<Shape> = (0..100)
+    ///     .map(|i| Shape::Circle { center: [i as f64 * 10.0, 0.0, 0.0], radius: 1.0 })
+    ///     .collect();
+    /// let index = ShapeIndex::new(&shapes, 2);
+    /// let p = [503.0, 4.0, 0.0];
+    /// let d = index.min_over(p, f64::INFINITY, |i| shapes[i].signed_distance(p, 2).0);
+    /// assert!((d - 4.0).abs() < 1e-12);
+    /// ```
+    pub fn min_over(&self, p: P3, cap: f64, mut eval: impl FnMut(usize) -> f64) -> f64 {
+        if let Some(g) = &self.grid {
+            return g.nearest(p, cap, eval);
+        }
+        let mut best = cap;
+        for (i, b) in self.boxes.iter().enumerate() {
+            if clearance_bound(*b, p, self.dim, 0.0) < best {
+                best = best.min(eval(i));
+            }
+        }
+        best
+    }
+
     /// How many shapes it holds.
     pub fn len(&self) -> usize {
         self.boxes.len()

@@ -24,7 +24,7 @@ use crate::grid::DistanceField;
 pub use crate::shape_index::ShapeIndex;
 use crate::shape_index::{clearance_bound, BoxGrid};
 use crate::shapes::Shape;
-use crate::termination::{Deadline, Limits, MemoryBudget, Stop};
+use crate::termination::{Deadline, Limits, Stop};
 pub use crate::voxel_set::VoxelSet;
 use crate::world::World;
 /// One obstacle as the force laws see it at a point `p`.
@@ -493,15 +493,14 @@ impl<'a> ObstacleSet<'a> {
 }
 
 /// The clearance of each of `points` in `world`: the signed distance to the nearest
-/// obstacle surface, no inflation, what [`World::clearance`] gives one point
-/// (`Scenario.clearance_at` on an array), to the bit. It is the point clearance of
-/// [`ObstacleSet::from_world`] at inflation 0, built once for all the points: the shapes
-/// through the spatial index (a query visits the cells around its point, not every
-/// shape), and a grid world's map by its interpolated distance field, as
-/// [`World::clearance`] measures it (no memory budget, as there). That is not
-/// [`ObstacleSet::truth`], on purpose: the final checks measure a map by exact cell-box
-/// distances (a certificate); this answers what the world reports at a point. The two
-/// agree on the shapes.
+/// obstacle surface, no inflation, what [`World::clearance`] gives one point by looking at
+/// every obstacle (`Scenario.clearance_at` on an array), to the bit. The obstacles are
+/// looked up in the world's spatial index ([`World::clearance_index`], built at the first
+/// call, kept for the next ones), so a query visits the cells around its point, not every
+/// shape; a grid world's map is measured by its interpolated distance field, as
+/// [`World::clearance`] does. That is not [`ObstacleSet::truth`], on purpose: the final
+/// checks measure a map by exact cell-box distances (a certificate); this answers what
+/// the world reports at a point. The two agree on the shapes.
 ///
 /// ```
 /// use skyroute_core::shapes::Shape;
@@ -518,12 +517,15 @@ impl<'a> ObstacleSet<'a> {
 ///            pts.iter().map(|&p| w.clearance(p).to_bits()).collect::<Vec<_>>());
 /// ```
 pub fn clearances(world: &World, points: &[P3]) -> Vec<f64> {
-    let unbounded = Limits::new(Deadline::never(), MemoryBudget::from_bytes(u64::MAX));
-    match ObstacleSet::from_world_within(world, 0.0, &unbounded) {
-        Ok(set) => points.iter().map(|&p| set.clearance(p, f64::INFINITY)).collect(),
-        // Never with no deadline and no memory bound; the scan gives the same values.
-        Err(_) => points.iter().map(|&p| world.clearance(p)).collect(),
-    }
+    let (distinct, index) = world.clearance_index();
+    let map = world.map.as_ref().map(|m| m.distance_field());
+    points
+        .iter()
+        .map(|&p| {
+            let d = index.min_over(p, f64::INFINITY, |i| world.obstacles[distinct[i]].signed_distance(p, world.dim).0);
+            map.map_or(d, |f| d.min(f.sample(p).0))
+        })
+        .collect()
 }
 
 /// The smallest clearance (signed distance minus inflation) of a polyline against

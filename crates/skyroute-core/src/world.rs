@@ -54,6 +54,10 @@ pub struct World {
     /// changing the obstacles.
     #[serde(skip)]
     sight: OnceLock<Arc<crate::line_of_sight::Sight>>,
+    /// The distinct obstacles ([`World::distinct_obstacles`]) in the spatial index of
+    /// shapes, built at the first indexed clearance query ([`World::clearance_index`]).
+    #[serde(skip)]
+    index: OnceLock<Arc<(Vec<usize>, crate::shape_index::ShapeIndex)>>,
 }
 
 /// The nearest obstacle to a point.
@@ -80,6 +84,7 @@ impl World {
             map_source: None,
             terrain: None,
             sight: OnceLock::new(),
+            index: OnceLock::new(),
         }
     }
 
@@ -87,6 +92,18 @@ impl World {
     /// changing them.
     pub fn clear_caches(&mut self) {
         self.sight = OnceLock::new();
+        self.index = OnceLock::new();
+    }
+
+    /// The distinct obstacles (their indices in `obstacles`) and the spatial index over
+    /// them (index `i` is obstacle `distinct[i]`), built once: many clearance queries
+    /// ([`crate::validity::clearances`]) look only at the obstacles near each point.
+    pub fn clearance_index(&self) -> &(Vec<usize>, crate::shape_index::ShapeIndex) {
+        self.index.get_or_init(|| {
+            let distinct = self.distinct_obstacles();
+            let boxes = distinct.iter().map(|&i| self.obstacles[i].aabb()).collect();
+            Arc::new((distinct, crate::shape_index::ShapeIndex::of_boxes(boxes, self.dim)))
+        })
     }
 
     /// True when `p` is inside the bounds (inclusive).
@@ -156,7 +173,8 @@ impl World {
     }
 
     /// Signed distance to the nearest obstacle of any kind (`+inf` in an empty world).
-    /// For a voxel map this is the distance to the nearest blocked cell's surface.
+    /// For a voxel map this is the distance to the nearest blocked cell's surface. Every
+    /// obstacle is looked at (the oracle of the indexed [`crate::validity::clearances`]).
     pub fn clearance(&self, p: P3) -> f64 {
         let mut d = self.nearest_shape(p).map_or(f64::INFINITY, |n| n.distance);
         if let Some(m) = &self.map {

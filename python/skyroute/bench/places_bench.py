@@ -7,8 +7,9 @@ height rules and the core's own validation of every polygon). Prints the times.
     python -m skyroute.bench.places_bench --buildings 50000 --size-m 10000 --dem-m 30
 
 It also times ``--queries`` clearance queries (one array call of
-``Scenario.clearance_at``: the core's spatial index of shapes, built once for the call and
-counted in the time), ``--scan-queries`` of them one by one through the scan of every
+``Scenario.clearance_at``, through the world's spatial index of shapes: the first call
+builds it and is timed with it, a second call with new points reuses it),
+``--scan-queries`` of them one by one through the scan of every
 shape (``World::clearance``, the scalar ``clearance_at``: the peer of the same run, so the
 ratio holds whatever the machine's load), and one ``--planner`` plan corner to corner over
 that world. ``--json`` prints the numbers as JSON too.
@@ -145,6 +146,10 @@ h_max_agl = 120.0
     )
     t = time.perf_counter()
     fast = scn.clearance_at(pts)
+    t_first = (time.perf_counter() - t) / a.queries
+    again = pts + rng.uniform(-1.0, 1.0, pts.shape)
+    t = time.perf_counter()
+    scn.clearance_at(again)
     t_query = (time.perf_counter() - t) / a.queries
     # The peer: the scan of every shape, one point at a time (the same values, to the bit).
     m = max(1, min(a.scan_queries, a.queries))
@@ -161,6 +166,7 @@ h_max_agl = 120.0
             + (f" on a {a.dem_m:g} m DEM" if a.dem_m else "")
             + f": loaded in {t_load:.2f} s (files written in {t_write:.2f} s); "
             f"{a.queries} clearance queries at {1e6 * t_query:.2f} us each "
+            f"({1e6 * t_first:.2f} us in the first call, which builds the index) "
             f"(the scan of every shape: {1e6 * t_scan:.1f} us, {t_scan / t_query:.0f}x); "
             f"{a.planner} corner to corner: {plan.status}, {plan.length:.0f} m in {t_plan:.2f} s"
         )
@@ -169,6 +175,7 @@ h_max_agl = 120.0
                 "polygons": len(scn.obstacles),
                 "load_s": t_load,
                 "query_us": 1e6 * t_query,
+                "first_call_query_us": 1e6 * t_first,
                 "scan_query_us": 1e6 * t_scan,
                 "ratio": t_scan / t_query,
                 "plan_status": plan.status,
