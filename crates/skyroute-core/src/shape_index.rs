@@ -281,6 +281,12 @@ impl BoxGrid {
         [x0 as u16, x1 as u16, y0 as u16, y1 as u16]
     }
 
+    /// The lower corner of the grid (tests cut segments along its cell borders).
+    #[cfg(test)]
+    pub(crate) fn origin(&self) -> [f64; 2] {
+        self.origin
+    }
+
     /// The cell index along axis `k` of coordinate `x`, clamped to the grid.
     #[inline]
     fn cell_of(&self, x: f64, k: usize) -> usize {
@@ -666,111 +672,5 @@ impl ShapeIndex {
         }
         out.extend((0..self.boxes.len()).filter(|&i| box_near(i)));
         out
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use crate::shapes::Shape;
-    use crate::validity::ObstacleSet;
-    use rand::{Rng, SeedableRng};
-
-    /// Mixed shapes over 500 m, some overlapping, some far outside the rest.
-    fn shapes(rng: &mut rand_pcg::Pcg64) -> Vec<Shape> {
-        let mut out = Vec::new();
-        for _ in 0..300 {
-            let (x, y) = (rng.random_range(0.0..480.0), rng.random_range(0.0..480.0));
-            let (sx, sy, h) = (rng.random_range(3.0..20.0), rng.random_range(3.0..20.0), rng.random_range(5.0..80.0));
-            out.push(Shape::Box { min: [x, y, 0.0], max: [x + sx, y + sy, h] });
-        }
-        for _ in 0..30 {
-            let c = [rng.random_range(0.0..500.0), rng.random_range(0.0..500.0), 0.0];
-            out.push(Shape::Cylinder { center: c, radius: rng.random_range(2.0..10.0), height: 50.0 });
-            let s = [rng.random_range(0.0..500.0), rng.random_range(0.0..500.0), rng.random_range(20.0..90.0)];
-            out.push(Shape::Sphere { center: s, radius: rng.random_range(2.0..10.0) });
-        }
-        out
-    }
-
-    /// The oracle: every shape scanned, no index.
-    fn scan_clearance(shapes: &[Shape], p: crate::geom::P3, infl: f64, cap: f64) -> f64 {
-        shapes.iter().map(|s| s.signed_distance(p, 3).0 - infl).fold(cap, f64::min)
-    }
-
-    /// The indexed point clearance, segment test and segment clearance decide as the scan
-    /// of every shape does, to the bit (inside the shapes too), with shapes added after
-    /// the index was built, beyond its extent among them.
-    #[test]
-    fn the_index_answers_as_the_scan_of_every_shape() {
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
-        let mut all = shapes(&mut rng);
-        let late = [
-            Shape::Box { min: [600.0, 100.0, 0.0], max: [620.0, 130.0, 40.0] },
-            Shape::Sphere { center: [250.0, 250.0, 50.0], radius: 12.0 },
-        ];
-        all.extend(late.iter().cloned());
-        let n = all.len();
-        for infl in [0.0, 1.5] {
-            let mut set = ObstacleSet::empty(3, infl);
-            all[..n - 2].iter().for_each(|s| set.push(s));
-            set.build_index();
-            let (mut clear, mut blocked, mut inside) = (0, 0, 0);
-            for phase in 0..2 {
-                let shapes = if phase == 0 { &all[..n - 2] } else { &all[..] };
-                if phase == 1 {
-                    set.push(&all[n - 2]);
-                    set.push(&all[n - 1]);
-                }
-                for _ in 0..3000 {
-                    let p = |rng: &mut rand_pcg::Pcg64| {
-                        [rng.random_range(-60.0..660.0), rng.random_range(-60.0..560.0), rng.random_range(0.0..120.0)]
-                    };
-                    let (a, b) = (p(&mut rng), p(&mut rng));
-                    let want = shapes.iter().all(|s| s.segment_clear(a, b, infl, 3));
-                    assert_eq!(set.segment_clear(a, b), want, "{a:?} -> {b:?}");
-                    if want {
-                        clear += 1;
-                    } else {
-                        blocked += 1;
-                    }
-                    for cap in [f64::INFINITY, 25.0] {
-                        let (c, s) = (set.clearance(a, cap), scan_clearance(shapes, a, infl, cap));
-                        assert_eq!(c.to_bits(), s.to_bits(), "{a:?} cap {cap}: {c} vs {s}");
-                        inside += usize::from(s < -infl);
-                    }
-                }
-            }
-            assert!(clear > 500 && blocked > 500 && inside > 50, "{clear} clear, {blocked} blocked, {inside} inside");
-        }
-    }
-
-    /// Segments along cell borders, through cell corners and wholly outside the extent.
-    #[test]
-    fn segments_on_cell_borders_and_corners() {
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(9);
-        let all = shapes(&mut rng);
-        let mut set = ObstacleSet::empty(3, 1.0);
-        all.iter().for_each(|s| set.push(s));
-        set.build_index();
-        let g = set_grid(&set);
-        let (o, cell) = (g.origin, g.cell);
-        for k in 0..200 {
-            let v = o[0] + (k % 20) as f64 * cell;
-            let z = 5.0 + (k % 7) as f64 * 10.0;
-            let cases = [
-                ([v, -10.0, z], [v, 510.0, z]),
-                ([o[0], o[1], z], [o[0] + k as f64 * cell, o[1] + k as f64 * cell, z]),
-                ([o[0] - 5.0, -30.0 + k as f64, z], [o[0] - 5.0, 600.0, z]),
-                ([-100.0, o[1] + (k % 13) as f64 * cell, z], [700.0, o[1] + (k % 13) as f64 * cell, z]),
-            ];
-            for (a, b) in cases {
-                let want = all.iter().all(|s| s.segment_clear(a, b, 1.0, 3));
-                assert_eq!(set.segment_clear(a, b), want, "{a:?} -> {b:?}");
-            }
-        }
-    }
-
-    fn set_grid<'s>(set: &'s ObstacleSet) -> &'s super::BoxGrid {
-        set.index().expect("indexed")
     }
 }
