@@ -31,6 +31,7 @@ pub mod geom;
 pub mod grid;
 pub mod json_text;
 pub mod line_of_sight;
+pub mod link_memo;
 pub mod movingai;
 pub mod params;
 pub mod plan;
@@ -42,7 +43,6 @@ pub mod resolved;
 pub mod scenario;
 pub mod search;
 pub mod session;
-pub mod shape_grid;
 // Being reworked on the `exact` branch (validity module): documented after that merge.
 pub mod sensing;
 // Being reworked on the `exact` branch (validity module): documented after that merge.

@@ -8,7 +8,7 @@ use crate::threat::{total_density, Threat};
 use serde::Serialize;
 use std::collections::hash_map::{Entry, HashMap};
 use std::hash::{BuildHasherDefault, Hasher};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 /// A fast hasher of machine words (the bits of bounding boxes; no adversary can make
 /// them collide more than equal boxes already do, and those are compared anyway).
@@ -49,6 +49,15 @@ pub struct World {
     pub map_source: Option<String>,
     /// A terrain height map (3D): the ground under the altitude band.
     pub terrain: Option<crate::terrain::Terrain>,
+    /// The sight lines of the masked threats over the obstacles, indexed at the first
+    /// masked query ([`crate::line_of_sight::Sight`]); [`World::clear_caches`] after
+    /// changing the obstacles.
+    #[serde(skip)]
+    sight: OnceLock<Arc<crate::line_of_sight::Sight>>,
+    /// The distinct obstacles ([`World::distinct_obstacles`]) in the spatial index of
+    /// shapes, built at the first indexed clearance query ([`World::clearance_index`]).
+    #[serde(skip)]
+    index: OnceLock<Arc<(Vec<usize>, crate::shape_index::ShapeIndex)>>,
 }
 
 /// The nearest obstacle to a point.
@@ -74,7 +83,27 @@ impl World {
             map: None,
             map_source: None,
             terrain: None,
+            sight: OnceLock::new(),
+            index: OnceLock::new(),
         }
+    }
+
+    /// Forgets what was computed from the obstacles (the sight-line index): call it after
+    /// changing them.
+    pub fn clear_caches(&mut self) {
+        self.sight = OnceLock::new();
+        self.index = OnceLock::new();
+    }
+
+    /// The distinct obstacles (their indices in `obstacles`) and the spatial index over
+    /// them (index `i` is obstacle `distinct[i]`), built once: many clearance queries
+    /// ([`crate::validity::clearances`]) look only at the obstacles near each point.
+    pub fn clearance_index(&self) -> &(Vec<usize>, crate::shape_index::ShapeIndex) {
+        self.index.get_or_init(|| {
+            let distinct = self.distinct_obstacles();
+            let boxes = distinct.iter().map(|&i| self.obstacles[i].aabb()).collect();
+            Arc::new((distinct, crate::shape_index::ShapeIndex::of_boxes(boxes, self.dim)))
+        })
     }
 
     /// True when `p` is inside the bounds (inclusive).
@@ -144,7 +173,8 @@ impl World {
     }
 
     /// Signed distance to the nearest obstacle of any kind (`+inf` in an empty world).
-    /// For a voxel map this is the distance to the nearest blocked cell's surface.
+    /// For a voxel map this is the distance to the nearest blocked cell's surface. Every
+    /// obstacle is looked at (the oracle of the indexed [`crate::validity::clearances`]).
     pub fn clearance(&self, p: P3) -> f64 {
         let mut d = self.nearest_shape(p).map_or(f64::INFINITY, |n| n.distance);
         if let Some(m) = &self.map {
@@ -169,13 +199,17 @@ impl World {
         let d = t.density(p, self.dim);
         match t.mask {
             Some(m)
-                if d > 0.0
-                    && !crate::line_of_sight::clear(self.terrain.as_ref(), &self.obstacles, self.antenna(t, m), p) =>
+                if d > 0.0 && !self.sight().clear(self.terrain.as_ref(), &self.obstacles, self.antenna(t, m), p) =>
             {
                 0.0
             }
             _ => d,
         }
+    }
+
+    /// The sight-line index of the obstacles, built once.
+    fn sight(&self) -> &crate::line_of_sight::Sight {
+        self.sight.get_or_init(|| Arc::new(crate::line_of_sight::Sight::new(&self.obstacles)))
     }
 
     /// Where the antenna of a masked threat is: `mast_height` above the ground (the
