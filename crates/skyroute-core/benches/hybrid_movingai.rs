@@ -10,7 +10,7 @@
 //! each of its lengths is asserted to be no shorter than the published optimum (within the
 //! file's printed precision); the hybrid flies any-angle and is only reported.
 //!
-//! `cargo bench -p skyroute-core --bench hybrid_movingai [-- N [range=R] [only=PLANNER] MAP...]`
+//! `cargo bench -p skyroute-core --bench hybrid_movingai [-- N [range=R] [only=PLANNER] [unknown] [verbose] MAP...]`
 //! (default: 500 problems of Simple and Complex, sensor range 10 m, both planners; A1,
 //! 896 x 390 x 255 voxels, on request: `only=hybrid` skips grid A*, which rasterises the
 //! whole map for every problem).
@@ -51,7 +51,11 @@ fn main() {
         return;
     }
     let only: Option<&str> = args.iter().find_map(|a| a.strip_prefix("only="));
-    let pos: Vec<&String> = args.iter().filter(|a| !a.contains('=')).collect();
+    // `verbose`: one line per flight on stderr (time, A*, sensing, steps, status).
+    let verbose = args.iter().any(|a| a == "verbose");
+    // `unknown`: only the flights in the unknown environment.
+    let unknown_only = args.iter().any(|a| a == "unknown");
+    let pos: Vec<&String> = args.iter().filter(|a| !a.contains('=') && *a != "verbose" && *a != "unknown").collect();
     let n: usize = pos.first().and_then(|a| a.parse().ok()).unwrap_or(500);
     let maps: Vec<String> = if pos.len() > 1 {
         pos[1..].iter().map(|s| s.to_string()).collect()
@@ -88,7 +92,7 @@ fn main() {
         }
         let load_s = t0.elapsed().as_secs_f64();
         for (planner, sensor) in [("astar", None), ("hybrid", None), ("hybrid", Some(range))] {
-            if only.is_some_and(|o| o != planner) {
+            if only.is_some_and(|o| o != planner) || (unknown_only && sensor.is_none()) {
                 continue;
             }
             let cfg = PlannerConfig::named(planner);
@@ -109,6 +113,19 @@ fn main() {
                     astar_searched_ms.push(1e3 * s);
                 }
                 sense_ms.push(1e3 * plan.stats.sense_time_s);
+                if verbose {
+                    eprintln!(
+                        "{name} {planner} {sensor:?} #{k}: {:.2} ms, A* {:.2} ms ({} searches, grid {:.2} ms), sensing {:.2} ms, {} steps, {} expansions, {}",
+                        times.last().copied().unwrap_or(0.0),
+                        1e3 * s,
+                        plan.stats.searches,
+                        1e3 * plan.stats.grid_build_time_s,
+                        1e3 * plan.stats.sense_time_s,
+                        plan.stats.steps,
+                        plan.stats.expansions,
+                        plan.status.as_str()
+                    );
+                }
                 if p.optimal > 0.0 {
                     solvable += 1;
                     if plan.status == Status::Exact {

@@ -29,6 +29,7 @@ pub mod error;
 pub mod event;
 pub mod geom;
 pub mod grid;
+pub mod grid_walk;
 pub mod json_text;
 pub mod line_of_sight;
 pub mod movingai;

@@ -1,6 +1,6 @@
 //! 3D digital differential analyser (Amanatides and Woo, "A fast voxel traversal
 //! algorithm for ray tracing", Eurographics 1987): every cell a segment passes, in order,
-//! with one comparison and one addition per cell.
+//! with one comparison and one addition per cell ([`crate::grid_walk`], the one walk).
 //!
 //! Coordinates are in cell units: the cell `[i, j, k]` is the unit cube with its lowest
 //! corner at `(i, j, k)`.
@@ -15,6 +15,7 @@
 //! ```
 
 use crate::geom::P3;
+use crate::grid_walk::{walk, Ties};
 use crate::session::blocks::Cell;
 
 /// Calls `visit` for every cell the segment `a -> b` passes, from `a`'s cell to `b`'s
@@ -22,49 +23,11 @@ use crate::session::blocks::Cell;
 /// visited. At most `|di| + |dj| + |dk| + 1` cells (the segment's cell span), so the
 /// loop is bounded by the segment's length.
 pub fn traverse(a: P3, b: P3, mut visit: impl FnMut(Cell) -> bool) -> usize {
-    let mut c: Cell = [a[0].floor() as i32, a[1].floor() as i32, a[2].floor() as i32];
-    let end: Cell = [b[0].floor() as i32, b[1].floor() as i32, b[2].floor() as i32];
-    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-    let mut step = [0i32; 3];
-    let mut t_max = [f64::INFINITY; 3];
-    let mut t_delta = [f64::INFINITY; 3];
-    for k in 0..3 {
-        if d[k] > 0.0 {
-            step[k] = 1;
-            t_delta[k] = 1.0 / d[k];
-            t_max[k] = (c[k] as f64 + 1.0 - a[k]) / d[k];
-        } else if d[k] < 0.0 {
-            step[k] = -1;
-            t_delta[k] = -1.0 / d[k];
-            t_max[k] = (c[k] as f64 - a[k]) / d[k];
-        }
-    }
+    let floor = |p: P3| [p[0].floor() as i32, p[1].floor() as i32, p[2].floor() as i32];
+    let (c, end) = (floor(a), floor(b));
     let budget = (0..3).map(|k| (end[k] - c[k]).unsigned_abs() as usize).sum::<usize>() + 1;
-    let mut n = 0;
-    loop {
-        n += 1;
-        if !visit(c) || c == end || n >= budget {
-            return n;
-        }
-        // The axis whose next cell boundary comes first.
-        let k = if t_max[0] < t_max[1] {
-            if t_max[0] < t_max[2] {
-                0
-            } else {
-                2
-            }
-        } else if t_max[1] < t_max[2] {
-            1
-        } else {
-            2
-        };
-        if t_max[k] > 1.0 {
-            // Rounding: the boundaries left are past b; b's cell is the one reached.
-            return n;
-        }
-        c[k] += step[k];
-        t_max[k] += t_delta[k];
-    }
+    // The one grid walk; at an edge or corner the highest tied axis steps first.
+    walk(a, b, 1.0, Ties::HighestAxis, budget, |c, _| visit([c[0] as i32, c[1] as i32, c[2] as i32]))
 }
 
 /// The part of the segment `a -> b` inside the box `[lo, hi]` (Liang-Barsky clipping), as
