@@ -4,9 +4,12 @@
 //! - Analytic worlds ([`KnownShapes`]): an obstacle becomes known when its surface is
 //!   within range and visible, i.e. the segment from the UAV to the obstacle's nearest
 //!   surface point is not blocked by another obstacle of the true world.
-//! - Grid and voxel worlds ([`KnownGrid`]): ray casting (Amanatides-Woo traversal) from
-//!   the UAV to every cell of the boundary of the range box; cells a ray passes are known
-//!   free, the first blocked cell it meets is known blocked and stops it.
+//! - Grid and voxel worlds ([`KnownGrid`]): ray casting ([`crate::grid_walk`], exact at
+//!   edges and corners) from the centre of the UAV's node to every cell of the boundary of
+//!   the range box, cut at the range; cells a ray passes are known free, the first blocked
+//!   cell it meets (or grazes at an edge) is known blocked and stops it. The rays are cast
+//!   once, as a trie of the cells they share, and each sensing walks that trie once; a
+//!   node already sensed from is not sensed again (nothing would be new).
 //!
 //! Collisions are never checked against what is known: planners check the true world.
 //!
@@ -22,6 +25,8 @@
 
 use crate::geom::{dist, P3};
 use crate::grid::Grid;
+use crate::grid_walk::{walk, Ties};
+use std::collections::{HashMap, HashSet};
 use crate::termination::{Deadline, Stop};
 use crate::validity::ShapeIndex;
 use crate::world::World;
@@ -196,6 +201,10 @@ pub struct KnownGrid {
     pub resolution: f64,
     /// Per node ([`Grid`]'s layout): [`UNKNOWN`], [`FREE`] or [`BLOCKED`].
     pub state: Vec<u8>,
+    /// The rays of the last range sensed with, cast once ([`RayTree`]).
+    rays: Option<RayTree>,
+    /// The nodes sensed from (with `rays`): sensing again from one finds nothing new.
+    sensed_from: HashSet<usize>,
 }
 
 /// A node no ray has reached.
@@ -204,6 +213,116 @@ pub const UNKNOWN: u8 = 0;
 pub const FREE: u8 = 1;
 /// A node a ray stopped at: blocked in the true map.
 pub const BLOCKED: u8 = 2;
+
+/// The sensor's rays from a node, cast once for a range and a grid layout and kept as a
+/// trie of the cells they pass, in preorder: a cell shared by the first cells of many rays
+/// is one node of the trie, so a sensing visits each cell of the fan once per distinct
+/// way in, instead of once per ray.
+///
+/// **The rays.** One ray from the node's centre to the centre of every cell on the
+/// boundary of the cube (square in 2D) of half-size `h = ceil(range / resolution)`
+/// cells, cut at `range`: `(2h + 1)^3 - (2h - 1)^3` rays in 3D (2,402 at `h = 10`),
+/// `8h` in 2D. Their spacing is one cell at the cube's boundary, at least `h` cells from
+/// the node, so within range (`<= h` cells) neighbouring rays are at most one cell apart:
+/// every cell within range of which a face is in view is met by a ray. A uniform set of
+/// directions (a Fibonacci sphere) needs the same count for that spacing at the range,
+/// `4 pi h^2 / (1 cell)^2` ~ 1,257 at `h = 10` against the cube's 2,402, but its rays
+/// would not be the cells' own: each walk is a [`grid_walk::walk`] from a cell centre, so
+/// the cube's rays (which end at cell centres) tie exactly at the edges and corners the
+/// geometry passes, and the [`Ties::Supercover`] rule stops a ray at a blocked cell it
+/// only grazes (it never sees through the crack between two blocked cells sharing an
+/// edge).
+///
+/// **A sensing** walks the trie once: a cell outside the grid or blocked in the truth
+/// ends every ray through it (its subtree is skipped; a blocked one becomes known
+/// blocked), any other is known free. That is exactly casting every ray, in
+/// `O(trie nodes)` (about 10 per ray at `h = 10`, against ~17 cells per ray walked).
+#[derive(Debug, Clone, PartialEq)]
+struct RayTree {
+    dim: usize,
+    size: [usize; 3],
+    /// Half-size of the ray cube, cells.
+    h: i64,
+    /// The range the rays are cut at, in cells.
+    range_cells: f64,
+    /// The trie in preorder.
+    nodes: Vec<RayNode>,
+}
+
+/// One cell of the ray trie.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RayNode {
+    /// Offset from the sensing node, cells.
+    off: [i32; 3],
+    /// Offset from the sensing node in the flat index.
+    flat: i64,
+    /// Preorder index just past this node's subtree.
+    next: u32,
+}
+
+impl RayTree {
+    /// The rays of range `range_cells` (cells), for a grid of `size` nodes.
+    fn new(dim: usize, size: [usize; 3], range_cells: f64) -> Self {
+        let h = range_cells.ceil().max(1.0) as i64;
+        let zr = if dim == 3 { h } else { 0 };
+        let mut children: Vec<Vec<u32>> = vec![vec![]];
+        let mut offs: Vec<[i32; 3]> = vec![[0; 3]];
+        let mut index: HashMap<(u32, [i32; 3]), u32> = HashMap::new();
+        let centre = [0.5, 0.5, 0.5];
+        let budget = 7 * (3 * h as usize + 3);
+        for z in -zr..=zr {
+            for y in -h..=h {
+                for x in -h..=h {
+                    if x.abs().max(y.abs()).max(z.abs()) != h {
+                        continue;
+                    }
+                    let b = [x as f64 + 0.5, y as f64 + 0.5, z as f64 + 0.5];
+                    let len = ((x * x + y * y + z * z) as f64).sqrt();
+                    let t_end = (range_cells / len).min(1.0);
+                    let mut at = 0u32;
+                    walk(centre, b, t_end, Ties::Supercover, budget, |c, _| {
+                        let off = [c[0] as i32, c[1] as i32, c[2] as i32];
+                        if off == [0; 3] {
+                            return true;
+                        }
+                        at = *index.entry((at, off)).or_insert_with(|| {
+                            let id = offs.len() as u32;
+                            offs.push(off);
+                            children.push(vec![]);
+                            children[at as usize].push(id);
+                            id
+                        });
+                        true
+                    });
+                }
+            }
+        }
+        // Preorder, with each node's subtree end.
+        let stride = [1i64, size[0] as i64, (size[0] * size[1]) as i64];
+        let mut nodes = Vec::with_capacity(offs.len());
+        let mut stack: Vec<(u32, bool)> = vec![(0, false)];
+        let mut open: Vec<usize> = Vec::new();
+        while let Some((id, done)) = stack.pop() {
+            if done {
+                let k = open.pop().unwrap_or(0);
+                nodes[k] = RayNode { next: nodes.len() as u32, ..nodes[k] };
+                continue;
+            }
+            let o = offs[id as usize];
+            open.push(nodes.len());
+            nodes.push(RayNode { off: o, flat: (0..3).map(|k| i64::from(o[k]) * stride[k]).sum(), next: 0 });
+            stack.push((id, true));
+            for &ch in children[id as usize].iter().rev() {
+                stack.push((ch, false));
+            }
+        }
+        RayTree { dim, size, h, range_cells, nodes }
+    }
+
+    fn fits(&self, dim: usize, size: [usize; 3], range_cells: f64) -> bool {
+        self.dim == dim && self.size == size && self.range_cells == range_cells
+    }
+}
 
 impl KnownGrid {
     /// All unknown, with the geometry of `truth`.
@@ -214,6 +333,8 @@ impl KnownGrid {
             origin: truth.origin,
             resolution: truth.resolution,
             state: vec![UNKNOWN; truth.len()],
+            rays: None,
+            sensed_from: HashSet::new(),
         }
     }
 
@@ -226,121 +347,79 @@ impl KnownGrid {
         g
     }
 
-    /// Casts rays from `p` to every cell on the boundary of the box of half-size `range`
-    /// (clipped to the grid); returns the newly known blocked node indices.
+    /// Casts the sensor's rays ([`RayTree`]: to every cell on the boundary of the cube of
+    /// half-size `range`, cut at `range`) from the centre of the node nearest `p`;
+    /// returns the newly known blocked node indices. Sensing again from a node already
+    /// sensed from (with the same range) finds nothing new and costs nothing: the rays and
+    /// the truth are the same.
     pub fn sense(&mut self, truth: &Grid, p: P3, range: f64) -> Vec<usize> {
         self.sense_until(truth, p, range, &Deadline::never()).unwrap_or_default()
     }
 
-    /// As [`KnownGrid::sense`], stopping at `deadline` (checked every 16 rays).
+    /// As [`KnownGrid::sense`], stopping at `deadline` (checked every 4,096 cells). A
+    /// sensing stopped part way is not remembered as done.
     pub fn sense_until(&mut self, truth: &Grid, p: P3, range: f64, deadline: &Deadline) -> Result<Vec<usize>, Stop> {
-        let mut ticker = deadline.ticker(16);
         let r = self.resolution;
-        let h = (range / r).ceil() as i64;
         let dim = self.dim;
+        let mut new = Vec::new();
+        let range_cells = range / r;
+        if !(range_cells.is_finite() && range_cells > 0.0) {
+            return Ok(new);
+        }
         let mut c0 = [0i64; 3];
         for k in 0..dim {
-            c0[k] = ((p[k] - self.origin[k]) / r).round() as i64;
-        }
-        let lo: [i64; 3] = std::array::from_fn(|k| if k < dim { (c0[k] - h).max(0) } else { 0 });
-        let hi: [i64; 3] = std::array::from_fn(|k| if k < dim { (c0[k] + h).min(self.size[k] as i64 - 1) } else { 0 });
-        let mut new = Vec::new();
-        for z in lo[2]..=hi[2] {
-            let z_face = dim == 3 && (z == lo[2] || z == hi[2]);
-            for y in lo[1]..=hi[1] {
-                let full = z_face || y == lo[1] || y == hi[1];
-                // A whole row on a face, else the row's two ends.
-                let step = if full { 1 } else { (hi[0] - lo[0]).max(1) };
-                let mut x = lo[0];
-                while x <= hi[0] {
-                    let target =
-                        [self.origin[0] + x as f64 * r, self.origin[1] + y as f64 * r, self.origin[2] + z as f64 * r];
-                    ticker.tick("sensing")?;
-                    self.cast(truth, p, target, range, &mut new);
-                    x += step;
-                }
+            let u = ((p[k] - self.origin[k]) / r + 0.5).floor();
+            if !(u >= 0.0 && u < self.size[k] as f64) {
+                return Ok(new);
             }
+            c0[k] = u as i64;
         }
-        Ok(new)
-    }
-
-    /// Amanatides-Woo traversal from `a` towards `b`, at most `range` metres.
-    fn cast(&mut self, truth: &Grid, a: P3, b: P3, range: f64, new: &mut Vec<usize>) {
-        let r = self.resolution;
-        let dim = self.dim;
-        // Continuous cell coordinates: node c covers [c - 0.5, c + 0.5).
-        let mut u = [0.0; 3];
-        let mut dir = [0.0; 3];
-        for k in 0..dim {
-            u[k] = (a[k] - self.origin[k]) / r + 0.5;
-            dir[k] = (b[k] - a[k]) / r;
+        if self.rays.as_ref().is_none_or(|t| !t.fits(dim, self.size, range_cells)) {
+            self.rays = Some(RayTree::new(dim, self.size, range_cells));
+            self.sensed_from.clear();
         }
-        let len = (0..dim).map(|k| dir[k] * dir[k]).sum::<f64>().sqrt();
-        if len < 1e-12 {
-            return;
-        }
-        for d in dir.iter_mut().take(dim) {
-            *d /= len;
-        }
-        let tmax_total = (range / r).min(len);
-        let mut cell = [0i64; 3];
-        let mut step = [0i64; 3];
-        let mut t_next = [f64::INFINITY; 3];
-        let mut t_delta = [f64::INFINITY; 3];
-        for k in 0..dim {
-            cell[k] = u[k].floor() as i64;
-            if dir[k] > 0.0 {
-                step[k] = 1;
-                t_delta[k] = 1.0 / dir[k];
-                t_next[k] = ((cell[k] + 1) as f64 - u[k]) / dir[k];
-            } else if dir[k] < 0.0 {
-                step[k] = -1;
-                t_delta[k] = -1.0 / dir[k];
-                t_next[k] = (u[k] - cell[k] as f64) / -dir[k];
-            }
-        }
-        // The flat index walks with the cell: one stride per axis step. An axis the ray
-        // does not move along (z in 2D) keeps `t_next = inf` and is never chosen.
         let n = [self.size[0] as i64, self.size[1] as i64, self.size[2] as i64];
-        let stride = [1i64, n[0], n[0] * n[1]];
-        if (0..dim).any(|k| cell[k] < 0 || cell[k] >= n[k]) {
-            return;
+        let base = c0[0] + n[0] * (c0[1] + n[1] * c0[2]);
+        if self.sensed_from.contains(&(base as usize)) {
+            return Ok(new);
         }
-        let mut idx = (cell[0] + stride[1] * cell[1] + stride[2] * cell[2]) as usize;
+        let Some(tree) = self.rays.as_ref() else { return Ok(new) };
+        let h = tree.h;
+        // Every cell of the ray cube is in the grid: no test per cell.
+        let inside = (0..dim).all(|k| c0[k] - h >= 0 && c0[k] + h < n[k]);
         let (state, blocked) = (&mut self.state[..], &truth.blocked[..]);
-        // Each iteration moves one cell; a ray crosses at most 3 * (range / r + 1) cells.
-        let max_iter = 3 * (tmax_total as usize + 2);
-        for _ in 0..max_iter {
+        let nodes = &tree.nodes[..];
+        let mut i = 0usize;
+        let mut ticks = 0u32;
+        while i < nodes.len() {
+            ticks += 1;
+            if ticks & 4095 == 0 {
+                deadline.check("sensing")?;
+            }
+            let nd = nodes[i];
+            if !inside
+                && (0..3).any(|k| {
+                    let c = c0[k] + i64::from(nd.off[k]);
+                    c < 0 || c >= n[k]
+                })
+            {
+                i = nd.next as usize;
+                continue;
+            }
+            let idx = (base + nd.flat) as usize;
             if blocked[idx] {
                 if state[idx] != BLOCKED {
                     state[idx] = BLOCKED;
                     new.push(idx);
                 }
-                return;
-            }
-            state[idx] = FREE;
-            // The axis whose cell boundary comes first (ties: the lowest axis).
-            let k = if t_next[0] <= t_next[1] {
-                if t_next[0] <= t_next[2] {
-                    0
-                } else {
-                    2
-                }
-            } else if t_next[1] <= t_next[2] {
-                1
+                i = nd.next as usize;
             } else {
-                2
-            };
-            if t_next[k] > tmax_total {
-                return;
+                state[idx] = FREE;
+                i += 1;
             }
-            cell[k] += step[k];
-            if cell[k] < 0 || cell[k] >= n[k] {
-                return;
-            }
-            idx = (idx as i64 + step[k] * stride[k]) as usize;
-            t_next[k] += t_delta[k];
         }
+        self.sensed_from.insert(base as usize);
+        Ok(new)
     }
 }
 
@@ -380,6 +459,66 @@ mod tests {
         assert!(!k.optimistic().blocked[g.index([12, 15, 0])]);
         // Sensing again from the same place finds nothing new.
         assert!(k.sense(&g, [5.0, 15.0, 0.0], 8.0).is_empty());
+    }
+
+    /// The trie walk is exactly casting every ray on its own ([`walk`] from the node's
+    /// centre, stopped by a blocked cell or the grid's border), on random grids in 2D and
+    /// 3D, from nodes inside and at the border; and sensing again from a node adds nothing.
+    #[test]
+    fn ray_trie_is_every_ray_cast() {
+        let mut seed = 5u64;
+        let mut rnd = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 33) as usize
+        };
+        for (dim, size, range) in [(2, [40, 30, 1], 7.5), (3, [24, 20, 18], 6.0), (3, [16, 16, 16], 4.2)] {
+            let mut g = Grid::new(dim, size, [0.0; 3], 1.0);
+            for b in g.blocked.iter_mut() {
+                *b = rnd() % 100 < 12;
+            }
+            for _ in 0..12 {
+                let c = [rnd() % size[0], rnd() % size[1], if dim == 3 { rnd() % size[2] } else { 0 }];
+                let p = g.point(c);
+                let mut k = KnownGrid::new(&g);
+                let mut new = k.sense(&g, p, range);
+                new.sort_unstable();
+                // Brute force: each ray walked alone.
+                let mut want = vec![UNKNOWN; g.len()];
+                let h = range.ceil() as i64;
+                let zr = if dim == 3 { h } else { 0 };
+                let n = [size[0] as i64, size[1] as i64, size[2] as i64];
+                let ci = [c[0] as i64, c[1] as i64, c[2] as i64];
+                for z in -zr..=zr {
+                    for y in -h..=h {
+                        for x in -h..=h {
+                            if x.abs().max(y.abs()).max(z.abs()) != h {
+                                continue;
+                            }
+                            let len = ((x * x + y * y + z * z) as f64).sqrt();
+                            let b = [x as f64 + 0.5, y as f64 + 0.5, z as f64 + 0.5];
+                            walk([0.5; 3], b, (range / len).min(1.0), Ties::Supercover, 1000, |o, _| {
+                                let q = [ci[0] + o[0], ci[1] + o[1], ci[2] + o[2]];
+                                if (0..3).any(|a| q[a] < 0 || q[a] >= n[a]) {
+                                    return false;
+                                }
+                                let i = g.index([q[0] as usize, q[1] as usize, q[2] as usize]);
+                                if g.blocked[i] {
+                                    want[i] = BLOCKED;
+                                    return false;
+                                }
+                                want[i] = FREE;
+                                true
+                            });
+                        }
+                    }
+                }
+                assert_eq!(k.state, want, "dim {dim}, from {c:?}");
+                let mut want_new: Vec<usize> = (0..g.len()).filter(|&i| want[i] == BLOCKED).collect();
+                want_new.sort_unstable();
+                assert_eq!(new, want_new);
+                assert!(k.sense(&g, p, range).is_empty());
+            }
+        }
     }
 
     #[test]
