@@ -47,6 +47,11 @@ fn nodes_u128(dim: usize, size: [usize; 3]) -> u128 {
     size.iter().take(dim.clamp(1, 3)).fold(1u128, |n, &s| n.saturating_mul(s as u128))
 }
 
+/// Nodes a side of a block of [`Grid::block_occupancy`].
+pub const BLOCK: usize = 8;
+/// The z extent of a block, 2D (1: the one layer) and 3D.
+const BLOCK_Z: [usize; 2] = [1, BLOCK];
+
 /// A 2D or 3D occupancy grid.
 ///
 /// The grid caches its [`DistanceField`] on first use ([`Grid::distance_field`],
@@ -66,6 +71,7 @@ pub struct Grid {
     /// `true` = blocked, flat in index order.
     pub blocked: Vec<bool>,
     field: OnceLock<Arc<DistanceField>>,
+    blocks: OnceLock<Arc<Vec<bool>>>,
 }
 
 impl Clone for Grid {
@@ -77,6 +83,7 @@ impl Clone for Grid {
             resolution: self.resolution,
             blocked: self.blocked.clone(),
             field: OnceLock::new(),
+            blocks: OnceLock::new(),
         }
     }
 }
@@ -136,7 +143,7 @@ impl Grid {
             budget: budget.bytes(),
         })?;
         budget.check(field, what, n as u128, GRID_BYTES_PER_NODE)?;
-        Ok(Grid { dim, size, origin, resolution, blocked: vec![false; n], field: OnceLock::new() })
+        Ok(Grid { dim, size, origin, resolution, blocked: vec![false; n], field: OnceLock::new(), blocks: OnceLock::new() })
     }
 
     /// The number of nodes.
@@ -235,6 +242,45 @@ impl Grid {
     /// Forgets the cached distance field (call it after changing `blocked`).
     pub fn clear_cache(&mut self) {
         self.field = OnceLock::new();
+        self.blocks = OnceLock::new();
+    }
+
+    /// Per block of [`BLOCK`] nodes a side (blocks in index order, `ceil(size / BLOCK)`
+    /// per used axis), whether any node in it is blocked: lets a nearest-voxel query skip
+    /// empty space a block at a time ([`crate::voxel_set::VoxelSet::distance`]). Cached on
+    /// first use, as the distance field ([`Grid::clear_cache`]).
+    ///
+    /// ```
+    /// use skyroute_core::grid::{Grid, BLOCK};
+    /// let mut g = Grid::new(2, [20, 10, 1], [0.0; 3], 1.0);
+    /// let i = g.index([17, 3, 0]);
+    /// g.blocked[i] = true;
+    /// assert_eq!(g.block_occupancy(), &[false, false, true, false, false, false]);
+    /// assert_eq!(BLOCK, 8);
+    /// ```
+    pub fn block_occupancy(&self) -> &[bool] {
+        self.blocks.get_or_init(|| {
+            let nb = self.block_counts();
+            let mut out = vec![false; nb[0] * nb[1] * nb[2]];
+            for z in 0..self.size[2] {
+                for y in 0..self.size[1] {
+                    let row = &self.blocked[self.size[0] * (y + self.size[1] * z)..][..self.size[0]];
+                    let brow = nb[0] * (y / BLOCK + nb[1] * (z / BLOCK_Z[self.dim - 2]));
+                    for (bx, chunk) in row.chunks(BLOCK).enumerate() {
+                        if chunk.iter().any(|&b| b) {
+                            out[brow + bx] = true;
+                        }
+                    }
+                }
+            }
+            Arc::new(out)
+        })
+    }
+
+    /// Blocks per axis of [`Grid::block_occupancy`].
+    pub fn block_counts(&self) -> [usize; 3] {
+        let z = if self.dim == 3 { self.size[2].div_ceil(BLOCK) } else { 1 };
+        [self.size[0].div_ceil(BLOCK), self.size[1].div_ceil(BLOCK), z]
     }
 
     /// Distance from `p` to the surface of the nearest blocked cell (negative inside one),

@@ -27,6 +27,7 @@ use crate::geom::{dist, P3};
 use crate::grid::Grid;
 use crate::grid_walk::{walk, Ties};
 use std::collections::{HashMap, HashSet};
+use std::sync::{Arc, Mutex};
 use crate::termination::{Deadline, Stop};
 use crate::validity::ShapeIndex;
 use crate::world::World;
@@ -201,8 +202,9 @@ pub struct KnownGrid {
     pub resolution: f64,
     /// Per node ([`Grid`]'s layout): [`UNKNOWN`], [`FREE`] or [`BLOCKED`].
     pub state: Vec<u8>,
-    /// The rays of the last range sensed with, cast once ([`RayTree`]).
-    rays: Option<RayTree>,
+    /// The rays of the last range sensed with ([`RayTree`], shared by every grid), and
+    /// each trie node's offset in this grid's flat index.
+    rays: Option<(Arc<RayTree>, Vec<i64>)>,
     /// The nodes sensed from (with `rays`): sensing again from one finds nothing new.
     sensed_from: HashSet<usize>,
 }
@@ -240,7 +242,6 @@ pub const BLOCKED: u8 = 2;
 #[derive(Debug, Clone, PartialEq)]
 struct RayTree {
     dim: usize,
-    size: [usize; 3],
     /// Half-size of the ray cube, cells.
     h: i64,
     /// The range the rays are cut at, in cells.
@@ -254,15 +255,31 @@ struct RayTree {
 struct RayNode {
     /// Offset from the sensing node, cells.
     off: [i32; 3],
-    /// Offset from the sensing node in the flat index.
-    flat: i64,
     /// Preorder index just past this node's subtree.
     next: u32,
 }
 
+/// The ray tries built so far, by dimension and range (cells): a flight senses with one
+/// range, and every flight with that range shares its trie.
+static RAY_TREES: Mutex<Vec<Arc<RayTree>>> = Mutex::new(Vec::new());
+
 impl RayTree {
-    /// The rays of range `range_cells` (cells), for a grid of `size` nodes.
-    fn new(dim: usize, size: [usize; 3], range_cells: f64) -> Self {
+    /// The shared trie of range `range_cells` (cells) in `dim` dimensions.
+    fn shared(dim: usize, range_cells: f64) -> Arc<RayTree> {
+        let mut trees = RAY_TREES.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(t) = trees.iter().find(|t| t.dim == dim && t.range_cells == range_cells) {
+            return t.clone();
+        }
+        let t = Arc::new(RayTree::new(dim, range_cells));
+        if trees.len() >= 16 {
+            trees.remove(0);
+        }
+        trees.push(t.clone());
+        t
+    }
+
+    /// The rays of range `range_cells` (cells).
+    fn new(dim: usize, range_cells: f64) -> Self {
         let h = range_cells.ceil().max(1.0) as i64;
         let zr = if dim == 3 { h } else { 0 };
         let mut children: Vec<Vec<u32>> = vec![vec![]];
@@ -298,7 +315,6 @@ impl RayTree {
             }
         }
         // Preorder, with each node's subtree end.
-        let stride = [1i64, size[0] as i64, (size[0] * size[1]) as i64];
         let mut nodes = Vec::with_capacity(offs.len());
         let mut stack: Vec<(u32, bool)> = vec![(0, false)];
         let mut open: Vec<usize> = Vec::new();
@@ -310,17 +326,13 @@ impl RayTree {
             }
             let o = offs[id as usize];
             open.push(nodes.len());
-            nodes.push(RayNode { off: o, flat: (0..3).map(|k| i64::from(o[k]) * stride[k]).sum(), next: 0 });
+            nodes.push(RayNode { off: o, next: 0 });
             stack.push((id, true));
             for &ch in children[id as usize].iter().rev() {
                 stack.push((ch, false));
             }
         }
-        RayTree { dim, size, h, range_cells, nodes }
-    }
-
-    fn fits(&self, dim: usize, size: [usize; 3], range_cells: f64) -> bool {
-        self.dim == dim && self.size == size && self.range_cells == range_cells
+        RayTree { dim, h, range_cells, nodes }
     }
 }
 
@@ -374,16 +386,19 @@ impl KnownGrid {
             }
             c0[k] = u as i64;
         }
-        if self.rays.as_ref().is_none_or(|t| !t.fits(dim, self.size, range_cells)) {
-            self.rays = Some(RayTree::new(dim, self.size, range_cells));
+        let n = [self.size[0] as i64, self.size[1] as i64, self.size[2] as i64];
+        if self.rays.as_ref().is_none_or(|(t, _)| t.range_cells != range_cells) {
+            let tree = RayTree::shared(dim, range_cells);
+            let stride = [1i64, n[0], n[0] * n[1]];
+            let flat = tree.nodes.iter().map(|nd| (0..3).map(|k| i64::from(nd.off[k]) * stride[k]).sum()).collect();
+            self.rays = Some((tree, flat));
             self.sensed_from.clear();
         }
-        let n = [self.size[0] as i64, self.size[1] as i64, self.size[2] as i64];
         let base = c0[0] + n[0] * (c0[1] + n[1] * c0[2]);
         if self.sensed_from.contains(&(base as usize)) {
             return Ok(new);
         }
-        let Some(tree) = self.rays.as_ref() else { return Ok(new) };
+        let Some((tree, flat)) = self.rays.as_ref() else { return Ok(new) };
         let h = tree.h;
         // Every cell of the ray cube is in the grid: no test per cell.
         let inside = (0..dim).all(|k| c0[k] - h >= 0 && c0[k] + h < n[k]);
@@ -406,7 +421,7 @@ impl KnownGrid {
                 i = nd.next as usize;
                 continue;
             }
-            let idx = (base + nd.flat) as usize;
+            let idx = (base + flat[i]) as usize;
             if blocked[idx] {
                 if state[idx] != BLOCKED {
                     state[idx] = BLOCKED;

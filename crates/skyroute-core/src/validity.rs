@@ -159,7 +159,7 @@ impl<'a> ObstacleSet<'a> {
     /// `sqrt(dim)` with a field, whose multilinear interpolation is 1-Lipschitz only
     /// along each axis.
     #[inline]
-    fn lipschitz(&self) -> f64 {
+    pub fn lipschitz(&self) -> f64 {
         if self.field.is_some() {
             (self.dim as f64).sqrt()
         } else {
@@ -299,7 +299,7 @@ impl<'a> ObstacleSet<'a> {
             best = best.min(field.sample(p).0 - self.inflation);
         }
         if let Some(v) = &self.voxels {
-            if let Some((d, _)) = v.nearest(p, best + self.inflation) {
+            if let Some(d) = v.distance(p, best + self.inflation) {
                 best = best.min(d - self.inflation);
             }
         }
@@ -476,7 +476,7 @@ impl<'a> ObstacleSet<'a> {
             best = best.min(field.sample(p).0 - self.inflation);
         }
         if let Some(v) = &self.voxels {
-            if let Some((d, _)) = v.nearest(p, best + self.inflation) {
+            if let Some(d) = v.distance(p, best + self.inflation) {
                 best = best.min(d - self.inflation);
             }
         }

@@ -2,7 +2,7 @@
 //! the final checks, or the voxels sensed so far in an unknown environment.
 
 use crate::geom::P3;
-use crate::grid::Grid;
+use crate::grid::{Grid, BLOCK};
 use crate::shapes::Shape;
 use std::borrow::Cow;
 
@@ -40,6 +40,9 @@ pub struct VoxelSet<'a> {
     blocked: Cow<'a, [bool]>,
     /// No cell is blocked (queries return at once).
     none: bool,
+    /// The grid the cells are borrowed from, for its block occupancy
+    /// ([`VoxelSet::distance`]).
+    source: Option<&'a Grid>,
 }
 
 impl<'a> VoxelSet<'a> {
@@ -52,6 +55,7 @@ impl<'a> VoxelSet<'a> {
             resolution: grid.resolution,
             blocked: Cow::Borrowed(&grid.blocked),
             none: !grid.blocked.iter().any(|&b| b),
+            source: Some(grid),
         }
     }
 
@@ -64,6 +68,7 @@ impl<'a> VoxelSet<'a> {
             resolution: grid.resolution,
             blocked: Cow::Owned(vec![false; grid.len()]),
             none: true,
+            source: None,
         }
     }
 
@@ -202,6 +207,110 @@ impl<'a> VoxelSet<'a> {
     }
 }
 
+impl VoxelSet<'_> {
+    /// The signed distance of [`VoxelSet::nearest`] alone (the same value, bit for bit:
+    /// the same box distances, fewer of them), fast far from the cells: on a borrowed
+    /// grid a query with a reach over [`BLOCK`] cells visits the grid's blocks
+    /// ([`Grid::block_occupancy`]) in Chebyshev shells around `p`'s block and scans the
+    /// cells of an occupied block only when its box is within the best distance so far,
+    /// stopping at the first shell that cannot hold a nearer box. A query 40 cells from
+    /// the nearest cell visits ~3,000 blocks instead of ~500,000 cells.
+    pub fn distance(&self, p: P3, reach: f64) -> Option<f64> {
+        let r = self.resolution;
+        let Some(grid) = self.source.filter(|_| reach > (BLOCK as f64) * r && !self.none) else {
+            return self.nearest(p, reach).map(|x| x.0);
+        };
+        let dim = self.dim;
+        let h = 0.5 * r;
+        let blocks = grid.block_occupancy();
+        let nb = grid.block_counts();
+        let b = BLOCK as i64;
+        let mut n = [1i64; 3];
+        let mut pb = [0i64; 3];
+        for k in 0..dim {
+            let u = ((p[k] - self.origin[k]) / r).round();
+            let pc = if u.is_finite() { u.clamp(-1e15, 1e15) as i64 } else { 0 };
+            n[k] = self.size[k] as i64;
+            pb[k] = pc.div_euclid(b);
+        }
+        let nbi = [nb[0] as i64, nb[1] as i64, nb[2] as i64];
+        let mut best_d = reach;
+        let mut found = false;
+        let mut kb: i64 = (0..dim).map(|a| (-pb[a]).max(pb[a] - (nbi[a] - 1)).max(0)).max().unwrap_or(0);
+        loop {
+            // A block of shell kb is at least kb - 1 whole blocks from p's own block.
+            if ((kb - 1).max(0) * b) as f64 * r > best_d {
+                break;
+            }
+            if kb > 0 && (0..dim).all(|a| pb[a] - kb < 0 && pb[a] + kb >= nbi[a]) {
+                break;
+            }
+            let (z0, z1) = if dim == 3 { ((pb[2] - kb).max(0), (pb[2] + kb).min(nbi[2] - 1)) } else { (0, 0) };
+            let (y0, y1) = ((pb[1] - kb).max(0), (pb[1] + kb).min(nbi[1] - 1));
+            let (x0, x1) = ((pb[0] - kb).max(0), (pb[0] + kb).min(nbi[0] - 1));
+            for bz in z0..=z1 {
+                let z_face = dim == 3 && (bz - pb[2]).abs() == kb;
+                for by in y0..=y1 {
+                    let full = z_face || (by - pb[1]).abs() == kb || kb == 0;
+                    let mut visit = |bx: i64| {
+                        if !blocks[(bx + nbi[0] * (by + nbi[1] * bz)) as usize] {
+                            return;
+                        }
+                        let bc = [bx, by, bz];
+                        // The block's nodes, and the distance from p to their boxes' hull.
+                        let mut lo = [0i64; 3];
+                        let mut hi = [0i64; 3];
+                        let mut s2 = 0.0;
+                        for k in 0..dim {
+                            lo[k] = bc[k] * b;
+                            hi[k] = (bc[k] * b + b - 1).min(n[k] - 1);
+                            let a0 = self.origin[k] + lo[k] as f64 * r - h;
+                            let a1 = self.origin[k] + hi[k] as f64 * r + h;
+                            let o = (a0 - p[k]).max(p[k] - a1).max(0.0);
+                            s2 += o * o;
+                        }
+                        if s2.sqrt() > best_d {
+                            return;
+                        }
+                        for z in lo[2]..=hi[2] {
+                            for y in lo[1]..=hi[1] {
+                                let row = (n[0] * (y + n[1] * z)) as usize;
+                                for x in lo[0]..=hi[0] {
+                                    if self.blocked[row + x as usize] {
+                                        let q = [
+                                            self.origin[0] + x as f64 * r,
+                                            self.origin[1] + y as f64 * r,
+                                            self.origin[2] + z as f64 * r,
+                                        ];
+                                        let d = box_distance(p, q, h, dim).0;
+                                        if d < best_d || (!found && d <= best_d) {
+                                            best_d = d;
+                                            found = true;
+                                        }
+                                    }
+                                }
+                            }
+                        }
+                    };
+                    if full {
+                        for bx in x0..=x1 {
+                            visit(bx);
+                        }
+                    } else {
+                        for bx in [pb[0] - kb, pb[0] + kb] {
+                            if bx >= 0 && bx < nbi[0] {
+                                visit(bx);
+                            }
+                        }
+                    }
+                }
+            }
+            kb += 1;
+        }
+        found.then_some(best_d)
+    }
+}
+
 /// Signed distance from `p` to the box of half-edge `h` centred on `q`, with the outward
 /// normal (inside: minus the depth below the nearest face, and that face's normal).
 #[inline]
@@ -231,4 +340,41 @@ fn box_distance(p: P3, q: P3, h: f64, dim: usize) -> (f64, P3) {
     let mut nrm = [0.0; 3];
     nrm[best.1] = if p[best.1] >= q[best.1] { 1.0 } else { -1.0 };
     (-best.0, nrm)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// [`VoxelSet::distance`] is [`VoxelSet::nearest`]'s distance, bit for bit, on random
+    /// sparse grids in 2D and 3D, from points inside, between and outside the cells, with
+    /// reaches from a cell to infinite.
+    #[test]
+    fn block_distance_is_the_nearest_distance() {
+        let mut s = 3u64;
+        let mut rnd = move || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (dim, size, density) in [(2, [70, 45, 1], 0.002), (3, [40, 33, 29], 0.0005), (3, [30, 30, 30], 0.02)] {
+            let mut g = Grid::new(dim, size, [1.0, -2.0, 0.5], 0.5);
+            for b in g.blocked.iter_mut() {
+                *b = rnd() < density;
+            }
+            let v = VoxelSet::of_grid(&g);
+            for _ in 0..300 {
+                let p: P3 = std::array::from_fn(|k| {
+                    if k < dim {
+                        g.origin[k] + (rnd() * 1.4 - 0.2) * size[k] as f64 * g.resolution
+                    } else {
+                        0.5
+                    }
+                });
+                for reach in [0.3, 5.0, 12.0, 40.0, f64::INFINITY] {
+                    let want = v.nearest(p, reach).map(|x| x.0.to_bits());
+                    assert_eq!(v.distance(p, reach).map(f64::to_bits), want, "{p:?} reach {reach}");
+                }
+            }
+        }
+    }
 }

@@ -424,11 +424,44 @@ pub fn path_clearance(obs: &ObstacleSet, path: &[P3]) -> Option<f64> {
 }
 
 /// As [`path_clearance`], stopping at `deadline` (checked before each segment).
+///
+/// The same value, bit for bit, as the minimum over every segment, without computing
+/// every segment where the obstacles are voxels alone (a map's exact cell boxes, no
+/// shapes, no distance field): their clearance is 1-Lipschitz, so a segment `a -> b` of
+/// length `L` keeps at least `(c(a) + c(b) - L) / 2` (the exact clearances of its ends),
+/// and every value [`ObstacleSet::segment_min_clearance`] returns for voxels is at least
+/// that (its exact box distances, or a Lipschitz branch and bound whose every interval
+/// bound is at least that). The segments are computed in the order of that bound, and
+/// one whose bound is above the minimum found so far cannot lower it: it is skipped. A
+/// path flown through open space far from its nearest voxel computes the few segments
+/// near one. With shapes (a concave polygon's bound may be looser) or a field, every
+/// segment is computed.
 pub fn path_clearance_within(obs: &ObstacleSet, path: &[P3], deadline: &Deadline) -> Result<Option<f64>, Stop> {
     let mut best = f64::INFINITY;
-    for w in path.windows(2) {
+    let mut order: Vec<(f64, usize)> = Vec::with_capacity(path.len().saturating_sub(1));
+    if obs.is_empty() && obs.voxels().is_some() && obs.lipschitz() == 1.0 && path.len() > 2 {
+        let mut ends = Vec::with_capacity(path.len());
+        for (i, &p) in path.iter().enumerate() {
+            if i % 64 == 0 {
+                deadline.check("computing the path's clearance")?;
+            }
+            ends.push(obs.clearance(p, f64::INFINITY));
+        }
+        for (i, w) in path.windows(2).enumerate() {
+            order.push((0.5 * (ends[i] + ends[i + 1] - crate::geom::dist(w[0], w[1])), i));
+        }
+        order.sort_by(|x, y| x.0.total_cmp(&y.0));
+    } else {
+        order.extend((0..path.len().saturating_sub(1)).map(|i| (f64::NEG_INFINITY, i)));
+    }
+    for (bound, i) in order {
+        // Rounding of the bound's own sum: a margin far below the 1e-6 m the segment
+        // minimum is computed to.
+        if bound - 1e-9 * (1.0 + bound.abs()) > best {
+            break;
+        }
         deadline.check("computing the path's clearance")?;
-        best = best.min(obs.segment_min_clearance(w[0], w[1]));
+        best = best.min(obs.segment_min_clearance(path[i], path[i + 1]));
     }
     if path.len() == 1 {
         deadline.check("computing the path's clearance")?;
