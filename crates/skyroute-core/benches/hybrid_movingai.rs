@@ -87,10 +87,16 @@ fn main() {
         );
         let base = Scenario::from_toml_str(&text, None).expect("scenario");
         // The distance field the known flights use, computed once for the map (cached).
+        // Not for the unknown flights alone: they never use it. The map's block occupancy
+        // (the voxel distance queries' index) is cached with the map the same way.
         if let Some(m) = &base.world.map {
-            m.distance_field();
+            if !unknown_only {
+                m.distance_field();
+            }
+            m.block_occupancy();
         }
         let load_s = t0.elapsed().as_secs_f64();
+        let cached = if unknown_only { "its block occupancy" } else { "its distance field and block occupancy" };
         for (planner, sensor) in [("astar", None), ("hybrid", None), ("hybrid", Some(range))] {
             if only.is_some_and(|o| o != planner) || (unknown_only && sensor.is_none()) {
                 continue;
@@ -169,7 +175,7 @@ fn main() {
                 eprintln!("{name} {planner} {env}: {} x {status}: problems {:?}", ks.len(), &ks[..ks.len().min(20)]);
             }
         }
-        eprintln!("{name}: map {sx}x{sy}x{sz} loaded (and its distance field) in {load_s:.2} s");
+        eprintln!("{name}: map {sx}x{sy}x{sz} loaded (and {cached}) in {load_s:.2} s");
     }
 }
 

@@ -54,7 +54,9 @@ impl<'a> VoxelSet<'a> {
             origin: grid.origin,
             resolution: grid.resolution,
             blocked: Cow::Borrowed(&grid.blocked),
-            none: !grid.blocked.iter().any(|&b| b),
+            // Through the cached block occupancy: a large map is scanned once, not once
+            // per set (a flight and its final checks each take one).
+            none: !grid.block_occupancy().iter().any(|&b| b),
             source: Some(grid),
         }
     }

@@ -617,7 +617,13 @@ pub fn plan_within(scn: &Scenario, cfg: &PlannerConfig, limits: &Limits) -> Resu
     let infl = scn.uav.inflation();
     let world = &scn.world;
     let grid_infl = grid_inflation(world, infl, hp.corner_cutting);
-    let truth = ObstacleSet::from_world_within(world, infl, limits)?;
+    // An unknown grid world checks moves against the map's exact cell boxes: its distance
+    // field (seconds on a large map) is never computed.
+    let truth = if scn.uav.sensor_range.is_some() && world.map.is_some() {
+        ObstacleSet::truth_within(world, infl, &limits.deadline)?
+    } else {
+        ObstacleSet::from_world_within(world, infl, limits)?
+    };
     let n = world.obstacles.len();
     let mut truth = truth;
     let (known, sensed, voxels) = match scn.uav.sensor_range {
