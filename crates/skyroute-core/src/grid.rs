@@ -143,7 +143,15 @@ impl Grid {
             budget: budget.bytes(),
         })?;
         budget.check(field, what, n as u128, GRID_BYTES_PER_NODE)?;
-        Ok(Grid { dim, size, origin, resolution, blocked: vec![false; n], field: OnceLock::new(), blocks: OnceLock::new() })
+        Ok(Grid {
+            dim,
+            size,
+            origin,
+            resolution,
+            blocked: vec![false; n],
+            field: OnceLock::new(),
+            blocks: OnceLock::new(),
+        })
     }
 
     /// The number of nodes.

@@ -26,11 +26,11 @@
 use crate::geom::{dist, P3};
 use crate::grid::Grid;
 use crate::grid_walk::{walk, Ties};
-use std::collections::{HashMap, HashSet};
-use std::sync::{Arc, Mutex};
 use crate::termination::{Deadline, Stop};
 use crate::validity::ShapeIndex;
 use crate::world::World;
+use std::collections::{HashMap, HashSet};
+use std::sync::{Arc, Mutex};
 
 /// Which analytic obstacles are known.
 #[derive(Debug, Clone, PartialEq)]

@@ -451,15 +451,18 @@ impl AStar {
                 if G::GROWS && succ as usize >= nodes.len() {
                     nodes.grow(succ as usize + 1);
                 }
-                let st = nodes.stamp(succ);
+                // The successor's record, read once (one bounds check): its stamp and `g`.
+                let rec = nodes.0[succ as usize];
+                let st = (rec[1] >> 32) as u32;
                 if st == closed {
                     return;
                 }
+                let g_succ = f64::from_bits(rec[0]);
                 // Lazy Theta*: assume the grandparent sees the successor; checked on expansion.
                 let (from, ng) = if G::ANY_ANGLE && grand != NO_PARENT {
                     let gg = nodes.g(grand);
                     if st == open {
-                        match graph.direct_cost_below(grand, succ, nodes.g(succ) - gg) {
+                        match graph.direct_cost_below(grand, succ, g_succ - gg) {
                             Some(c) => (grand, gg + c),
                             None => return,
                         }
@@ -469,7 +472,7 @@ impl AStar {
                 } else {
                     (node, g + c)
                 };
-                if st == open && ng >= nodes.g(succ) {
+                if st == open && ng >= g_succ {
                     return;
                 }
                 nodes.set(succ, open, ng, from);

@@ -11,6 +11,8 @@ use crate::grid::Grid;
 use crate::termination::{Deadline, Stop};
 
 pub(crate) const SQRT2: f64 = std::f64::consts::SQRT_2;
+/// The neighbourhood bit of the node itself, `nbit([0, 0, 0])`.
+const CENTRE: u32 = 1 << 13;
 /// sqrt(3), to the last bit.
 pub(crate) const SQRT3: f64 = 1.732_050_807_568_877_2;
 
@@ -452,14 +454,33 @@ impl GridMap {
         (0..3).all(|k| c[k] < self.size[k])
     }
 
-    /// The neighbourhood bits of the free cells around node `id`.
+    /// The neighbourhood bits of the free cells around node `id` (never the node's own
+    /// bit, 13: [`Lattice::need_axis`] disables a diagonal by needing it). Read a row of
+    /// three cells at a time: 3 (2D) or 9 (3D) slice reads, each one bounds check,
+    /// instead of 8 or 26 byte reads.
     #[inline]
     pub(super) fn free_bits(&self, id: u32) -> u32 {
-        let mut m = 0;
-        for &(bit, o) in &self.lat.block_off {
-            m |= (self.free[(id as isize + o) as usize] as u32) << bit;
+        let px = self.lat.pdims[0];
+        let pxy = px * self.lat.pdims[1];
+        let i = id as usize;
+        let row = |start: usize| -> u32 {
+            let r: &[u8; 3] = self.free[start..start + 3].try_into().unwrap_or(&[0; 3]);
+            u32::from(r[0]) | (u32::from(r[1]) << 1) | (u32::from(r[2]) << 2)
+        };
+        if self.dim == 3 {
+            let mut m = 0;
+            let base = i - pxy - px - 1;
+            for dz in 0..3 {
+                for dy in 0..3 {
+                    m |= row(base + dz * pxy + dy * px) << (3 * dy + 9 * dz);
+                }
+            }
+            m & !CENTRE
+        } else {
+            // dz = 0: the bits from 9 on.
+            let base = i - px - 1;
+            ((row(base) | (row(base + px) << 3) | (row(base + 2 * px) << 6)) << 9) & !CENTRE
         }
-        m
     }
 
     /// Node coordinates checked for a search endpoint.
