@@ -99,7 +99,7 @@ pub fn walk(a: P3, b: P3, t_end: f64, ties: Ties, max_cells: usize, mut visit: i
             return n;
         }
         let t = t_next[0].min(t_next[1]).min(t_next[2]);
-        if !(t <= t_end) {
+        if t.is_nan() || t > t_end {
             // Past the end (or no motion at all).
             return n;
         }
