@@ -207,3 +207,26 @@ fn a_known_obstacle_beyond_the_window_is_not_flown_through() {
         assert!(s.known().segment_clear(w[0], w[1]), "a leg crosses the known wall: {w:?}");
     }
 }
+
+/// The window's octile heuristic is exact in free space: a search through open space
+/// expands about its path's cells, not the lens of lattice detours around the line.
+#[test]
+fn a_search_through_open_space_expands_about_its_path() {
+    let scn = Scenario::from_toml_str(
+        r#"
+        [world]
+        bounds = [[0, 60], [0, 60], [0, 30]]
+        [mission]
+        start = [3, 7, 4]
+        goal = [57, 41, 22]
+    "#,
+        None,
+    )
+    .unwrap();
+    let mut s = FlightSession::new(&scn, &SessionParams::default()).unwrap();
+    let plan = s.replan([3.0, 7.0, 4.0], None).unwrap();
+    assert_eq!(plan.status, skyroute_core::plan::Status::Exact);
+    // 54 cells along x: the lattice path's length in cells, plus the goal's link.
+    assert!(plan.stats.expansions <= 60, "{} expansions", plan.stats.expansions);
+    assert!((plan.length - skyroute_core::geom::dist([3.0, 7.0, 4.0], [57.0, 41.0, 22.0])).abs() < 1e-6);
+}

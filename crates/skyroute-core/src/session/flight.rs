@@ -333,7 +333,7 @@ pub struct FlightSession {
     status: SessionStatus,
     stats: SessionStats,
     scan_buf: Vec<(P3, bool)>,
-    clear_cache: Vec<std::sync::atomic::AtomicU8>,
+    clear_cache: crate::session::window::ClearCache,
     /// The goal was found inside a pocket of clear cells closed by occupied ones.
     goal_in_pocket: bool,
 }
@@ -375,7 +375,7 @@ impl FlightSession {
             status: SessionStatus::Idle,
             stats: SessionStats::default(),
             scan_buf: Vec::new(),
-            clear_cache: Vec::new(),
+            clear_cache: Default::default(),
             goal_in_pocket: false,
         })
     }
@@ -691,7 +691,15 @@ impl FlightSession {
         let kept_ok = kept.as_ref().is_some_and(|p| self.path_clear(p));
         // An unreachable answer stands until the map changes: no replanning in a loop.
         let settled = kept_status == SessionStatus::Unreachable && version == self.searched_version;
-        let improve = self.since_search >= self.params.improve_every && version != self.searched_version;
+        // No search for a shorter path when none can be adopted: a new path is no shorter
+        // than the straight line, so when the kept one is within the hysteresis of it the
+        // search is skipped (the previous path as the bound).
+        let can_improve = kept.as_ref().is_none_or(|p| {
+            let lo = polyline_length(p);
+            dist(position, target) < lo * (1.0 - self.params.hysteresis) - self.params.hysteresis_m
+        });
+        let improve =
+            can_improve && self.since_search >= self.params.improve_every && version != self.searched_version;
         let need = !kept_ok || (improve && !settled);
 
         let mut chosen: Option<(Vec<P3>, SessionStatus)> =
@@ -854,7 +862,7 @@ impl FlightSession {
             }
         }
         let win = Window::around(&self.known, start, self.half_cells, target);
-        crate::session::window::reset_clear_cache(&mut self.clear_cache, win.len());
+        self.clear_cache.begin(win.len());
         let graph = WindowGraph::new(&win, &self.known, &self.clear_cache);
         let limits =
             SearchLimits { heuristic_weight: weight, max_expansions: self.params.max_expansions, deadline: *deadline };

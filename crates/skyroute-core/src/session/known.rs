@@ -132,14 +132,25 @@ impl Known {
         self.clearance(p) >= self.clear_m
     }
 
-    /// True when every sample of `a -> b`, a quarter cell apart, is clear.
+    /// True when `a -> b` is clear: sampled at most a quarter cell apart, and farther
+    /// where the field allows it (sphere tracing: the clearance is a distance, 1-Lipschitz,
+    /// so from a sample of clearance `c` the next `c - clear_m` metres are clear too; in
+    /// open space a step is the field's cap less the clearance, not a quarter cell).
     pub fn segment_clear(&self, a: P3, b: P3) -> bool {
-        let r = self.map.resolution();
-        let n = ((dist(a, b) / (r / 4.0)).ceil() as usize).max(1);
-        (0..=n).all(|i| {
-            let t = i as f64 / n as f64;
-            self.point_clear([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])])
-        })
+        let quarter = self.map.resolution() / 4.0;
+        let len = dist(a, b);
+        let mut s = 0.0;
+        loop {
+            let t = if len > 0.0 { s / len } else { 0.0 };
+            let c = self.clearance([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])]);
+            if c < self.clear_m {
+                return false;
+            }
+            if s >= len {
+                return true;
+            }
+            s = (s + (c - self.clear_m).max(quarter)).min(len);
+        }
     }
 
     /// The smallest clearance along `a -> b` (sampled a quarter cell apart).

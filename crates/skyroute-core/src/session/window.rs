@@ -5,7 +5,15 @@
 //! world bounds links to it at the straight-line distance to the goal (what lies beyond
 //! the window is unknown, so free: the optimistic assumption), plus a penalty when that
 //! straight line crosses a known obstacle within two window widths (so a face with a
-//! clear way on wins). The heuristic, the distance to the goal, is consistent.
+//! clear way on wins). Every distance to the goal, the heuristic and the goal links
+//! alike, is the *octile* distance (the 26-connected lattice's free-space path length,
+//! [`octile`]): a norm, so the heuristic is consistent, and exact in free space, so a
+//! search through open space expands little more than its path (with the Euclidean
+//! distance it expanded the whole lens where the lattice's 8 % detours tie). The path is
+//! shortcut by line of sight afterwards, so the lattice metric does not bend the flight.
+//!
+//! The clearance test of each cell is made once per search and kept in a [`ClearCache`]
+//! stamped by search, so a new search does not clear the cache of the last one.
 //!
 //! The window bounds the search (and the engine's buffers) whatever the world's size: a
 //! 10 km flight searches a box of `2 * window_m` around the UAV, not the world.
@@ -14,7 +22,34 @@ use crate::geom::{dist, P3};
 use crate::search::Graph;
 use crate::session::blocks::Cell;
 use crate::session::known::Known;
-use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::atomic::{AtomicU32, Ordering};
+
+/// The octile distance of the offset `d` (metres): the length of the shortest
+/// 26-connected (8 in 2D) lattice path between two points so far apart, `max + (sqrt2 - 1)
+/// mid + (sqrt3 - sqrt2) min` of the absolute coordinates; a norm (the gauge of the moves'
+/// hull), so it keeps the triangle inequality.
+///
+/// ```
+/// use skyroute_core::session::window::octile;
+/// assert_eq!(octile([3.0, 0.0, 0.0]), 3.0);
+/// assert!((octile([1.0, 1.0, 1.0]) - 3f64.sqrt()).abs() < 1e-12);
+/// assert!((octile([2.0, 1.0, 0.0]) - (1.0 + 2f64.sqrt())).abs() < 1e-12);
+/// ```
+#[inline]
+pub fn octile(d: P3) -> f64 {
+    const S2: f64 = std::f64::consts::SQRT_2 - 1.0;
+    const S3: f64 = 1.732_050_807_568_877_2 - std::f64::consts::SQRT_2;
+    let (a, b, c) = (d[0].abs(), d[1].abs(), d[2].abs());
+    let (hi, lo) = (a.max(b), a.min(b));
+    let (hi, mid, lo) = if c >= hi {
+        (c, hi, lo)
+    } else if c >= lo {
+        (hi, c, lo)
+    } else {
+        (hi, lo, c)
+    };
+    hi + S2 * mid + S3 * lo
+}
 
 /// A box of cells around the UAV, with the goal.
 #[derive(Debug, Clone, PartialEq)]
@@ -100,10 +135,52 @@ impl Window {
     }
 }
 
-/// The window over the known map: the [`Graph`] the engine searches. Each cell's test
-/// (a distance field lookup) is made once per search and remembered in `clear`, an atomic
-/// byte per cell of the window (relaxed: one thread searches; atomic so the session is `Sync`) (0: not asked yet, 1: clear, 2: not), which the caller keeps
-/// across searches so that it is allocated once.
+/// Each window cell's clearance test, made once per search: a stamp per cell, `2 *
+/// search + clear` (relaxed atomics: one thread searches; atomic so the session is
+/// `Sync`). [`ClearCache::begin`] starts a search by bumping the stamp, so the cache of
+/// the last search is not cleared cell by cell (a 91^3 window is 750,000 cells); it is
+/// allocated once, at the largest window.
+#[derive(Debug, Default)]
+pub struct ClearCache {
+    stamps: Vec<AtomicU32>,
+    search: u32,
+}
+
+impl ClearCache {
+    /// An empty cache.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Starts a search over `n` cells: every cell reads as not asked yet.
+    pub fn begin(&mut self, n: usize) {
+        if self.stamps.len() < n {
+            self.stamps.resize_with(n, || AtomicU32::new(0));
+        }
+        if self.search >= (u32::MAX >> 1) - 1 {
+            self.stamps.iter_mut().for_each(|s| *s.get_mut() = 0);
+            self.search = 0;
+        }
+        self.search += 1;
+    }
+
+    /// The cached test of cell `i`, else `test()` remembered.
+    #[inline]
+    fn get_or(&self, i: usize, test: impl FnOnce() -> bool) -> bool {
+        let slot = &self.stamps[i];
+        let v = slot.load(Ordering::Relaxed);
+        if v >> 1 == self.search {
+            return v & 1 == 1;
+        }
+        let ok = test();
+        slot.store((self.search << 1) | u32::from(ok), Ordering::Relaxed);
+        ok
+    }
+}
+
+/// The window over the known map: the [`Graph`] the engine searches; each cell's test
+/// (a distance field lookup) is made once per search and remembered in a [`ClearCache`]
+/// the caller keeps across searches.
 pub struct WindowGraph<'a> {
     /// The window.
     pub win: &'a Window,
@@ -111,20 +188,14 @@ pub struct WindowGraph<'a> {
     pub known: &'a Known,
     /// Neighbour offsets with their lengths, metres.
     moves: Vec<(Cell, f64)>,
-    clear: &'a [AtomicU8],
-}
-
-/// Resets `buf` to `n` cells not asked yet (reusing its allocation).
-pub fn reset_clear_cache(buf: &mut Vec<AtomicU8>, n: usize) {
-    buf.clear();
-    buf.resize_with(n, || AtomicU8::new(0));
+    clear: &'a ClearCache,
 }
 
 impl<'a> WindowGraph<'a> {
-    /// The graph of `win` over `known`, with `clear` a cache of `win.len()` cells reset
-    /// by [`reset_clear_cache`].
-    pub fn new(win: &'a Window, known: &'a Known, clear: &'a [AtomicU8]) -> Self {
-        assert_eq!(clear.len(), win.len(), "the clearance cache must have one byte per window cell");
+    /// The graph of `win` over `known`, with `clear` a cache begun
+    /// ([`ClearCache::begin`]) for `win.len()` cells.
+    pub fn new(win: &'a Window, known: &'a Known, clear: &'a ClearCache) -> Self {
+        assert!(clear.stamps.len() >= win.len(), "the clearance cache must be begun for the window's cells");
         let r = known.map.resolution();
         let zs: &[i32] = if known.map.dim() == 2 { &[0] } else { &[-1, 0, 1] };
         let mut moves = vec![];
@@ -185,7 +256,8 @@ impl Graph for WindowGraph<'_> {
         if node == self.win.goal_id() {
             0.0
         } else {
-            dist(self.known.map.center(self.win.cell(node)), self.win.goal)
+            let (c, g) = (self.known.map.center(self.win.cell(node)), self.win.goal);
+            octile([g[0] - c[0], g[1] - c[1], g[2] - c[2]])
         }
     }
 
@@ -211,18 +283,34 @@ impl Graph for WindowGraph<'_> {
                 continue;
             }
             let id = self.win.id(n);
-            let slot = &self.clear[id as usize];
-            let ok = match slot.load(Ordering::Relaxed) {
-                0 => {
-                    let ok = self.known.cell_clear(n);
-                    slot.store(if ok { 1 } else { 2 }, Ordering::Relaxed);
-                    ok
-                }
-                v => v == 1,
-            };
-            if ok {
+            if self.clear.get_or(id as usize, || self.known.cell_clear(n)) {
                 visit(id, len);
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The octile distance is a norm on the lattice's moves: the triangle inequality holds
+    /// (so the heuristic is consistent), and it is each move's own length.
+    #[test]
+    fn octile_is_a_norm_that_prices_each_move_at_its_length() {
+        let mut rng = 99u64;
+        let mut r = || {
+            rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((rng >> 11) as f64 / (1u64 << 53) as f64) * 20.0 - 10.0
+        };
+        for _ in 0..10_000 {
+            let (a, b) = ([r(), r(), r()], [r(), r(), r()]);
+            let s = [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
+            assert!(octile(s) <= octile(a) + octile(b) + 1e-9, "{a:?} {b:?}");
+            assert!(octile(a) >= dist([0.0; 3], a) - 1e-12);
+        }
+        for (m, len) in [([1.0, 0.0, 0.0], 1.0), ([0.0, -1.0, 1.0], 2f64.sqrt()), ([-1.0, 1.0, -1.0], 3f64.sqrt())] {
+            assert!((octile(m) - len).abs() < 1e-12);
         }
     }
 }
