@@ -52,12 +52,13 @@
 
 use crate::error::{Error, Result};
 use crate::geom::{dist, dot, polyline_length, segment_param, sub, P3};
-use crate::params::{ParamKind, ParamReader, ParamSpec, Params, Range};
+use crate::params::{Fallback, ParamKind, ParamReader, ParamSpec, Params, Range};
 use crate::plan::{Event, EventKind, Plan, Source, Status};
 use crate::scenario::Scenario;
 use crate::search::{AStar, SearchLimits, SearchStatus};
 use crate::session::blocks::Cell;
 use crate::session::depth::{depth_scan, Intrinsics, Pose};
+use crate::session::follow::FieldFollow;
 use crate::session::known::Known;
 use crate::session::map::MapParams;
 use crate::session::window::{Window, WindowGraph};
@@ -102,6 +103,31 @@ pub struct SessionParams {
     /// then take its update): the inserts' own time is then the map's alone, and many
     /// scans between two replans update the field once.
     pub defer_field: bool,
+    /// How the session follows the goal: the window A* ([`FollowMode::Astar`]) or the
+    /// hybrid's potential field with A* escapes ([`FollowMode::Hybrid`]).
+    pub mode: FollowMode,
+}
+
+/// How a session follows the goal (`mode`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FollowMode {
+    /// The window A* (shortcut by line of sight), its path kept while clear.
+    Astar,
+    /// The hybrid planner's flight: the potential field rolled out on what is known
+    /// ([`crate::session::follow`]), and on a trap the window A* until the UAV is nearer
+    /// the goal than where the field was trapped (the bug algorithms' leave rule, so it
+    /// never loops between the two).
+    Hybrid,
+}
+
+impl FollowMode {
+    /// The mode's name.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            FollowMode::Astar => "astar",
+            FollowMode::Hybrid => "hybrid",
+        }
+    }
 }
 
 impl Default for SessionParams {
@@ -120,6 +146,7 @@ impl Default for SessionParams {
             max_blocks: 20_000,
             keep_radius_m: None,
             defer_field: false,
+            mode: FollowMode::Astar,
         }
     }
 }
@@ -218,13 +245,20 @@ pub const PARAMS: &[ParamSpec] = &[
         unit: "",
         doc: "inserts leave the distance field's update to the next replan or clearance query",
     },
+    ParamSpec {
+        name: "mode",
+        aliases: &[],
+        kind: ParamKind::Word { default: Fallback::Value("astar"), options: &["astar", "hybrid"] },
+        unit: "",
+        doc: "follow the window A* or the hybrid's potential field with A* escapes",
+    },
 ];
 
 impl SessionParams {
     /// The parameters by name, read through [`PARAMS`] (unknown names are errors).
     pub fn read(params: &Params) -> Result<SessionParams> {
         let mut r = ParamReader::new(params);
-        let [res, range, window, deadline, max_exp, improve, hyst, hyst_m, goal_tol, max_dist, max_blocks, keep, defer] =
+        let [res, range, window, deadline, max_exp, improve, hyst, hyst_m, goal_tol, max_dist, max_blocks, keep, defer, mode] =
             std::array::from_fn(|i| &PARAMS[i]);
         let out = SessionParams {
             resolution_m: r.number_opt(res)?,
@@ -243,6 +277,7 @@ impl SessionParams {
             max_blocks: usize::try_from(r.integer(max_blocks)?).unwrap_or(usize::MAX),
             keep_radius_m: r.number_opt(keep)?,
             defer_field: r.flag(defer)?,
+            mode: if r.word(mode)? == "hybrid" { FollowMode::Hybrid } else { FollowMode::Astar },
         };
         r.finish()?;
         Ok(out)
@@ -310,6 +345,8 @@ struct Kept {
     points: Vec<P3>,
     target: P3,
     status: SessionStatus,
+    /// A rollout of the field (`hybrid` mode), not an A* path.
+    field: bool,
 }
 
 /// The online planning session (see the module docs).
@@ -336,6 +373,10 @@ pub struct FlightSession {
     clear_cache: crate::session::window::ClearCache,
     /// The goal was found inside a pocket of clear cells closed by occupied ones.
     goal_in_pocket: bool,
+    /// The field of the `hybrid` mode.
+    field: Option<FieldFollow>,
+    /// In `hybrid` mode, escaping a trap by A*: the distance to the goal at the trap.
+    escape_from: Option<f64>,
 }
 
 impl FlightSession {
@@ -377,6 +418,11 @@ impl FlightSession {
             scan_buf: Vec::new(),
             clear_cache: Default::default(),
             goal_in_pocket: false,
+            field: match params.mode {
+                FollowMode::Hybrid => Some(FieldFollow::new(scn)?),
+                FollowMode::Astar => None,
+            },
+            escape_from: None,
         })
     }
 
@@ -418,6 +464,7 @@ impl FlightSession {
         self.kept = None;
         self.target = None;
         self.goal_in_pocket = false;
+        self.escape_from = None;
         Ok(())
     }
 
@@ -685,8 +732,34 @@ impl FlightSession {
             return Ok(self.plan(status, vec![position], events, 0, 0, t0));
         }
 
+        // The hybrid mode: the field while it is not trapped, else the A* below.
+        if self.field.is_some() {
+            if let Some(d) = self.escape_from {
+                if dist(position, target) < d - self.goal_tol {
+                    // Nearer the goal than where the field was trapped: back to the field.
+                    self.escape_from = None;
+                    self.kept = None;
+                    let mut e = Event::new(step, EventKind::Replan);
+                    e.position = Some(position);
+                    e.detail = Some("past the trap: the field flies on".into());
+                    events.push(e);
+                }
+            }
+            if self.escape_from.is_none() {
+                match self.follow_field(position, target, step, &mut events) {
+                    Some(path) => {
+                        self.status = if goal_blocked { SessionStatus::GoalBlocked } else { SessionStatus::Tracking };
+                        let status = if goal_blocked { Status::Approximate } else { Status::Exact };
+                        return Ok(self.plan(status, path, events, 0, 0, t0));
+                    }
+                    None => self.kept = None,
+                }
+            }
+        }
+
         // The kept path, if it still fits.
-        let kept = self.kept.as_ref().filter(|k| dist(k.target, target) < 1e-9).and_then(|k| self.trimmed(k, position));
+        let kept =
+            self.kept.as_ref().filter(|k| dist(k.target, target) < 1e-9 && !k.field).and_then(|k| self.trimmed(k, position));
         let kept_status = self.kept.as_ref().map_or(SessionStatus::Tracking, |k| k.status);
         let kept_ok = kept.as_ref().is_some_and(|p| self.path_clear(p));
         // An unreachable answer stands until the map changes: no replanning in a loop.
@@ -821,8 +894,53 @@ impl FlightSession {
             }
         }
         self.status = st;
-        self.kept = Some(Kept { points: path.clone(), target, status: st });
+        self.kept = Some(Kept { points: path.clone(), target, status: st, field: false });
         Ok(self.plan(status, path, events, expansions, searches, t0))
+    }
+
+    /// The `hybrid` mode's path from `position`: the kept rollout while it is clear and
+    /// more than half a horizon of it is left (or it ends at the target), else a new
+    /// rollout of the field; `None` when the field is trapped on it (the A* takes over,
+    /// until the UAV is nearer the goal than the trap: [`FollowMode::Hybrid`]).
+    fn follow_field(&mut self, position: P3, target: P3, step: u64, events: &mut Vec<Event>) -> Option<Vec<P3>> {
+        let horizon = self.sensor_range;
+        let kept = self
+            .kept
+            .as_ref()
+            .filter(|k| k.field && dist(k.target, target) < 1e-9)
+            .and_then(|k| self.trimmed(k, position))
+            .filter(|p| {
+                let ends_at_target = p.last().is_some_and(|&q| dist(q, target) < 1e-9);
+                (ends_at_target || polyline_length(p) > 0.5 * horizon) && self.path_clear(p)
+            });
+        if let Some(p) = kept {
+            self.stats.kept += 1;
+            return Some(p);
+        }
+        let field = self.field.as_ref().expect("hybrid mode");
+        let r = field.rollout(&self.known, position, target, horizon);
+        // The stepper certifies each step against the known balls; the session's own test
+        // has the last word (a leg it does not pass ends the rollout there).
+        let mut path = vec![position];
+        for w in r.path.windows(2) {
+            if !self.known.segment_clear(w[0], w[1]) {
+                break;
+            }
+            path.push(w[1]);
+        }
+        let cut = path.len() < r.path.len();
+        let progress = path.len() >= 2 && (r.reached || !cut || polyline_length(&path) >= 2.0 * field.step_m());
+        let trapped = r.trapped.map(|(c, at)| (c.as_str(), at)).or((!progress).then_some(("no clear step", position)));
+        if let Some((why, at)) = trapped {
+            self.escape_from = Some(dist(position, target).min(dist(at, target)));
+            let mut e = Event::new(step, EventKind::LocalMinimum);
+            e.position = Some(at);
+            e.detail = Some(format!("the field is trapped ({why}): an A* escape"));
+            events.push(e);
+            return None;
+        }
+        self.kept = Some(Kept { points: path.clone(), target, status: SessionStatus::Tracking, field: true });
+        Some(path)
     }
 
     /// The cost of stopping and turning back when `path` starts against `velocity`: the
@@ -906,7 +1024,8 @@ impl FlightSession {
         t0: Instant,
     ) -> Plan {
         let mut p = Plan::new("session", self.dim, status);
-        p.source = vec![Source::Astar; path.len()];
+        let field = self.kept.as_ref().is_some_and(|k| k.field) && searches == 0;
+        p.source = vec![if field { Source::Apf } else { Source::Astar }; path.len()];
         p.length = polyline_length(&path);
         p.path.points = path;
         p.events = events;

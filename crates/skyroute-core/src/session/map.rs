@@ -245,6 +245,30 @@ impl OccupancyMap {
         self.logodds(c).is_some_and(|l| l > self.params.occupied_threshold)
     }
 
+    /// Calls `f` with every occupied cell of the box of cells `[lo, hi]` (inclusive),
+    /// visiting only the blocks that overlap it.
+    pub fn for_each_occupied_in(&self, lo: Cell, hi: Cell, mut f: impl FnMut(Cell)) {
+        let e = BLOCK_EDGE;
+        let thr = self.params.occupied_threshold;
+        for bz in lo[2].div_euclid(e)..=hi[2].div_euclid(e) {
+            for by in lo[1].div_euclid(e)..=hi[1].div_euclid(e) {
+                for bx in lo[0].div_euclid(e)..=hi[0].div_euclid(e) {
+                    let (key, _) = block_of([bx * e, by * e, bz * e]);
+                    let Some(b) = self.blocks.get(key) else { continue };
+                    for i in 0..BLOCK_CELLS {
+                        if b.stamp[i] == 0 || b.logodds[i] <= thr {
+                            continue;
+                        }
+                        let c = cell_of(key, i);
+                        if (0..3).all(|k| c[k] >= lo[k] && c[k] <= hi[k]) {
+                            f(c);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
     /// True when the cell holding `p` is occupied.
     pub fn is_occupied_point(&self, p: P3) -> bool {
         self.is_occupied(self.cell(p))

@@ -9,6 +9,7 @@
 //! - [`known`]: the map and field in step, and the clearance tests a planner asks;
 //! - [`window`]: the graph a replan searches (a window of cells and a virtual goal);
 //! - [`depth`]: the pinhole camera (pose, intrinsics) and a depth image as a scan;
+//! - [`follow`]: the `hybrid` mode's field, the APF stepper rolled out on what is known;
 //! - [`flight`]: [`FlightSession`], replanning with plan reuse and hysteresis;
 //! - [`render`]: depth images of the true world by exact ray casting (the simulator's camera);
 //! - [`fly`]: the flight simulator over a scenario.
@@ -18,6 +19,7 @@ pub mod depth;
 pub mod distance;
 pub mod flight;
 pub mod fly;
+pub mod follow;
 pub mod known;
 pub mod map;
 pub mod raycast;
