@@ -4,6 +4,7 @@
 use skyroute_core::plan::Status;
 use skyroute_core::scenario::Scenario;
 use skyroute_core::session::fly::{fly, FlyParams};
+use skyroute_core::session::flight::FollowMode;
 use skyroute_core::session::{FlightSession, SessionParams, SessionStatus};
 use std::path::Path;
 
@@ -229,4 +230,70 @@ fn a_search_through_open_space_expands_about_its_path() {
     // 54 cells along x: the lattice path's length in cells, plus the goal's link.
     assert!(plan.stats.expansions <= 60, "{} expansions", plan.stats.expansions);
     assert!((plan.length - skyroute_core::geom::dist([3.0, 7.0, 4.0], [57.0, 41.0, 22.0])).abs() < 1e-6);
+}
+
+const LONG_WALL: &str = r#"
+    [world]
+    bounds = [[0, 60], [0, 100], [0, 20]]
+    obstacles = [{ kind = "box", min = [28, 10, 0], max = [30, 95, 20] }]
+    [uav]
+    radius = 0.5
+    margin = 0.5
+    [mission]
+    start = [5, 50, 8]
+    goal = [55, 50, 8]
+"#;
+
+const GOAL_IN_OBSTACLE: &str = r#"
+    [world]
+    bounds = [[0, 60], [0, 60], [0, 20]]
+    obstacles = [{ kind = "box", min = [40, 25, 0], max = [50, 35, 12] }]
+    [uav]
+    radius = 0.5
+    margin = 0.5
+    [mission]
+    start = [5, 30, 8]
+    goal = [55, 30, 8]
+"#;
+
+/// The trap gallery in both follow modes: the U, a long wall and the narrow gap are
+/// escaped and reached, the goal inside an obstacle ends at its nearest clear point with
+/// the `goal_blocked` status; no collision, and no endless replanning (searches stay a
+/// fraction of the replans; a settled flight ends).
+#[test]
+fn the_trap_gallery_in_both_modes_ends_with_a_clear_status() {
+    let cases = [
+        ("U", scenario("traps/u_trap_3d.toml"), None, SessionStatus::Reached),
+        ("long wall", toml(LONG_WALL), None, SessionStatus::Reached),
+        // The scenario refuses a goal inside an obstacle; the session is given it.
+        ("goal in obstacle", toml(GOAL_IN_OBSTACLE), Some([45.0, 30.0, 6.0]), SessionStatus::GoalBlocked),
+        ("narrow gap", scenario("traps/narrow_gap_3d.toml"), None, SessionStatus::Reached),
+    ];
+    for mode in [FollowMode::Astar, FollowMode::Hybrid] {
+        for (name, scn, goal, want) in &cases {
+            let p = FlyParams { session: SessionParams { mode, ..SessionParams::default() }, goal: *goal, ..small() };
+            let r = fly(scn, &p).unwrap();
+            let ticks = r.replan_s.len();
+            let searches = r.searched.iter().filter(|&&s| s).count();
+            assert_eq!(r.status, *want, "{name}, {mode:?}: {:?}", r.plan.events);
+            assert_eq!(r.collisions, 0, "{name}, {mode:?}");
+            assert!(searches * 2 < ticks, "{name}, {mode:?}: {searches} searches in {ticks} replans");
+            assert!(ticks < 400, "{name}, {mode:?}: {ticks} replans");
+        }
+    }
+}
+
+/// In `hybrid` mode the field flies the open stretches (its vertices are APF steps, no
+/// search), and a trap hands over to the A* once, not a search per call.
+#[test]
+fn the_hybrid_mode_flies_the_field_and_escapes_a_trap_by_a_star() {
+    let scn = scenario("traps/u_trap_3d.toml");
+    let p = FlyParams { session: SessionParams { mode: FollowMode::Hybrid, ..SessionParams::default() }, ..small() };
+    let r = fly(&scn, &p).unwrap();
+    assert!(r.reached && r.collisions == 0);
+    let trapped = r.plan.events.iter().filter(|e| e.detail.as_deref().is_some_and(|d| d.contains("trapped"))).count();
+    assert!(trapped >= 1, "{:?}", r.plan.events);
+    assert!(r.searched.iter().filter(|&&s| s).count() < r.replan_s.len() / 4);
+    let bad = [("mode".to_string(), skyroute_core::params::ParamValue::Str("sideways".into()))].into_iter().collect();
+    assert!(SessionParams::read(&bad).unwrap_err().field().ends_with("mode"));
 }
