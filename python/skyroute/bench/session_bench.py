@@ -9,10 +9,14 @@ paper-3d worlds, the trap gallery and a 10 km flight's memory.
   ``Session.insert_points`` call from Python (numpy in), best and p95 of ``--repeat``;
 - ``insert_depth``: a 160 x 120 depth image rendered from the paper-3d truth, the whole
   ``Session.insert_depth`` call;
-- ``fly``: ``--worlds`` seeded paper-3d worlds; a world is *solvable* when A* on the
-  known world reaches the goal; per world the flight's outcome, collisions (the body
-  against the truth) and length against the known-world optimum (Theta* on the full map,
-  any-angle, verified: the shortest path skyroute finds knowing everything);
+- ``fly``: ``--worlds`` seeded paper-3d worlds in each follow mode of ``--modes``
+  (``astar``, ``hybrid``); a world is *solvable* when A* on the known world reaches the
+  goal; per world the flight's outcome, collisions (the body against the truth) and
+  length against the known-world optimum (Theta* on the full map, any-angle, verified:
+  the shortest path skyroute finds knowing everything). Each world is flown
+  ``--timing-runs`` times (the flights are deterministic) and per replan call the least
+  of its times is kept too (``least_*``): on a shared machine a call's wall time also
+  holds the time the OS gave other processes;
 - ``traps``: the U, a long wall, a goal inside an obstacle, the narrow gap (at the
   world's 1 m cells, which close it, and at 0.5 m): the session's status, the flight's
   status, ticks and searches (a flight that held still ends after two seconds: no
@@ -174,12 +178,17 @@ def insert_depth_bench(repeat: int = 50) -> dict[str, Any]:
     }
 
 
-def _one_world(seed: int) -> dict[str, Any]:
+def _one_world(seed: int, mode: str = "astar", runs: int = 1) -> dict[str, Any]:
     scn = skyroute.load_scenario(skyroute.scenario_path("paper-3d"))
     scn.reseed(seed)
     ref = skyroute.plan(scn, "astar")
     opt = skyroute.plan(scn, "theta_star")
-    f = fly(scn)
+    flights = [fly(scn, mode=mode) for _ in range(max(runs, 1))]
+    f = flights[0]
+    # The flights are deterministic: per call, the least of the runs' times is the call's
+    # own cost, without the time the OS gave other processes on a shared machine.
+    same = all(g.searched == f.searched for g in flights)
+    least = np.min([g.replan_s for g in flights], axis=0).tolist() if same else f.replan_s
     return {
         "seed": seed,
         "solvable": ref.ok,
@@ -190,38 +199,52 @@ def _one_world(seed: int) -> dict[str, Any]:
         "collisions": f.collisions,
         "min_clearance_m": f.plan.stats.get("min_clearance_m"),
         "length_m": f.plan.length,
+        "flight_time_s": f.flight_time_s,
         "replan_s": f.replan_s,
+        "replan_least_s": least,
         "searched": f.searched,
     }
 
 
-def fly_bench(worlds: int, first_seed: int = 1, workers: int = 2) -> dict[str, Any]:
-    """Flies ``worlds`` seeded paper-3d worlds; the summary and the replan times."""
+def fly_bench(
+    worlds: int, first_seed: int = 1, workers: int = 2, mode: str = "astar", runs: int = 1
+) -> dict[str, Any]:
+    """Flies ``worlds`` seeded paper-3d worlds in follow ``mode``; the summary and the
+    replan times (of one run, and per call the least of ``runs`` runs)."""
     with ThreadPoolExecutor(max_workers=workers) as ex:
-        runs = list(ex.map(_one_world, range(first_seed, first_seed + worlds)))
-    solvable = [r for r in runs if r["solvable"]]
+        runs_ = list(
+            ex.map(lambda s: _one_world(s, mode, runs), range(first_seed, first_seed + worlds))
+        )
+    solvable = [r for r in runs_ if r["solvable"]]
     reached = [r for r in solvable if r["reached"]]
     ratios = [r["length_m"] / r["optimum_m"] for r in reached if r["optimum_m"] > 0]
-    replan = [t * 1e3 for r in runs for t in r["replan_s"]]
-    searched = [
-        t * 1e3 for r in runs for t, s in zip(r["replan_s"], r["searched"], strict=True) if s
-    ]
+    replan = [t * 1e3 for r in runs_ for t in r["replan_s"]]
+    least = [t * 1e3 for r in runs_ for t in r["replan_least_s"]]
+
+    def searched_of(key: str) -> list[float]:
+        return [t * 1e3 for r in runs_ for t, s in zip(r[key], r["searched"], strict=True) if s]
+
+    searched, searched_least = searched_of("replan_s"), searched_of("replan_least_s")
     failed = [
         {k: r[k] for k in ("seed", "status", "session_status", "collisions")}
         for r in solvable
         if not r["reached"] or r["collisions"]
     ]
     return {
+        "mode": mode,
         "worlds": worlds,
         "solvable": len(solvable),
         "reached_of_solvable": len(reached),
         "success_of_solvable": len(reached) / len(solvable) if solvable else math.nan,
-        "collisions": sum(r["collisions"] for r in runs),
-        "exact_plans": sum(r["status"] == "exact" for r in runs),
+        "collisions": sum(r["collisions"] for r in runs_),
+        "exact_plans": sum(r["status"] == "exact" for r in runs_),
         "length_ratio_mean": float(np.mean(ratios)) if ratios else math.nan,
         "length_ratio_p95": _pct(ratios, 95),
         "length_ratio_max": max(ratios) if ratios else math.nan,
         "within_1_15": sum(x <= 1.15 for x in ratios) / len(ratios) if ratios else math.nan,
+        "flight_time_s_mean": float(np.mean([r["flight_time_s"] for r in reached]))
+        if reached
+        else math.nan,
         "replan_calls": len(replan),
         "replan_ms_p50": _pct(replan, 50),
         "replan_ms_p95": _pct(replan, 95),
@@ -229,12 +252,16 @@ def fly_bench(worlds: int, first_seed: int = 1, workers: int = 2) -> dict[str, A
         "searched_calls": len(searched),
         "searched_ms_p50": _pct(searched, 50),
         "searched_ms_p95": _pct(searched, 95),
+        "timing_runs": runs,
+        "least_replan_ms_p95": _pct(least, 95),
+        "least_searched_ms_p95": _pct(searched_least, 95),
+        "least_searched_ms_max": max(searched_least) if searched_least else math.nan,
         "failed": failed,
     }
 
 
-def trap_bench() -> list[dict[str, Any]]:
-    """The trap gallery: each flight's statuses, ticks and searches."""
+def trap_bench(modes: tuple[str, ...] = ("astar", "hybrid")) -> list[dict[str, Any]]:
+    """The trap gallery in each follow mode: each flight's statuses, ticks and searches."""
     cases: list[tuple[str, Any, dict[str, Any]]] = [
         ("U (u_trap_3d)", skyroute.scenario_path("traps/u_trap_3d"), {}),
         ("long wall", skyroute.loads_scenario(LONG_WALL), {}),
@@ -251,11 +278,12 @@ def trap_bench() -> list[dict[str, Any]]:
         ),
     ]
     rows = []
-    for name, scn, kw in cases:
-        f = fly(scn, **kw)
+    for mode, (name, scn, kw) in [(m, c) for m in modes for c in cases]:
+        f = fly(scn, mode=mode, **kw)
         rows.append(
             {
                 "trap": name,
+                "mode": mode,
                 "session_status": f.status,
                 "status": f.plan.status,
                 "reached": f.reached,
@@ -322,6 +350,15 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m skyroute.bench.session_bench")
     p.add_argument("--worlds", type=int, default=200, help="seeded paper-3d worlds (200)")
     p.add_argument("--workers", type=int, default=2, help="threads for the flights (2)")
+    p.add_argument(
+        "--modes", default="astar,hybrid", help="follow modes flown, comma-separated (astar,hybrid)"
+    )
+    p.add_argument(
+        "--timing-runs",
+        type=int,
+        default=3,
+        help="flights per world for the replan times: per call the least (3)",
+    )
     p.add_argument("--repeat", type=int, default=50, help="inserts timed (50)")
     p.add_argument("--quick", action="store_true", help="a smoke run: 5 worlds, no 10 km")
     p.add_argument("--no-memory", action="store_true", help="skip the 10 km flight")
@@ -338,12 +375,16 @@ def main(argv: list[str] | None = None) -> int:
     result["insert_depth"] = insert_depth_bench(args.repeat)
     print(_table([result["insert_points"]]), end="\n\n")
     print(_table([result["insert_depth"]]), end="\n\n")
-    fb = fly_bench(worlds, workers=args.workers)
-    result["fly"] = fb
-    print(_table([{k: v for k, v in fb.items() if k != "failed"}]), end="\n\n")
-    if fb["failed"]:
-        print("failed:", fb["failed"], end="\n\n")
-    result["traps"] = trap_bench()
+    rows = []
+    for mode in [m.strip() for m in args.modes.split(",") if m.strip()]:
+        fb = fly_bench(worlds, workers=args.workers, mode=mode, runs=args.timing_runs)
+        result["fly" if mode == "astar" else f"fly_{mode}"] = fb
+        rows.append({k: v for k, v in fb.items() if k != "failed"})
+        if fb["failed"]:
+            print(f"failed ({mode}):", fb["failed"], end="\n\n")
+    # One column per mode: the rows are long.
+    print(_table([{"what": k, **{r["mode"]: r[k] for r in rows}} for k in rows[0]]), end="\n\n")
+    result["traps"] = trap_bench(tuple(r["mode"] for r in rows))
     print(_table(result["traps"]), end="\n\n")
     if not (args.quick or args.no_memory):
         result["memory"] = memory_bench()
