@@ -226,3 +226,22 @@ def test_fly_cli_summary(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["fly", "paper-3d", "--size", "32x24", "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
     assert s["reached"] and s["collisions"] == 0 and s["replans"] > 0
+
+
+def test_the_hybrid_mode_flies_the_field_and_escapes_the_u_by_a_star() -> None:
+    """``mode="hybrid"``: the potential field flies (its vertices are APF steps), a trap
+    hands over to the A* once; the U is escaped with no collision. A bad mode names it."""
+    f = fly(skyroute.scenario_path("traps/u_trap_3d"), size=(48, 36), mode="hybrid")
+    assert f.reached and f.collisions == 0
+    assert any("trapped" in (e.get("detail") or "") for e in f.plan.events)
+    assert sum(f.searched) < len(f.replan_s) / 4
+    s = corridor(mode="hybrid")
+    plan = s.replan([2.0, 10.0, 5.0])
+    assert s.status == "tracking" and plan.status == "exact"
+    assert set(plan.source) == {"apf"}
+    s.insert_points(wall(20.5), [2.0, 10.0, 5.0], 30.0)
+    plan = s.replan([2.0, 10.0, 5.0])
+    assert s.status == "tracking" and plan.status == "exact"
+    with pytest.raises(skyroute.ParameterError) as e:
+        corridor(mode="sideways")
+    assert "mode" in str(e.value)

@@ -98,7 +98,8 @@ class Session:
     ``hysteresis_m`` (1.0), ``goal_tolerance_m``, ``max_distance_m`` (4.0),
     ``max_blocks`` (20000), ``keep_radius_m``, ``defer_field`` (False: each insert
     updates the distance field; True: the next replan or :meth:`clearance` does, once
-    for all the scans since). An unknown name is a
+    for all the scans since), ``mode`` (``"astar"``: fly the window A*; ``"hybrid"``:
+    the hybrid planner's potential field with A* escapes). An unknown name is a
     :class:`~skyroute.ParameterError`.
     """
 
