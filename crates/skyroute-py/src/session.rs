@@ -288,7 +288,7 @@ pub fn fly<'py>(
     Ok((plan, d))
 }
 
-/// A depth image of `scenario`'s true obstacles seen from `pose` (a 4 x 4 camera-to-world
+/// A depth image of `scenario`'s true obstacles (and its terrain) seen from `pose` (a 4 x 4 camera-to-world
 /// matrix): an `(height, width)` float32 array, metres along the optical axis, `inf` where
 /// nothing is within `max_range` (`skyroute_core::session::render`).
 #[pyfunction]
@@ -310,6 +310,7 @@ pub fn render_depth<'py>(
     let v = pose.as_array();
     let m: [[f64; 4]; 4] = std::array::from_fn(|i| std::array::from_fn(|j| v[[i, j]]));
     let shapes = scenario.inner.world.obstacles.clone();
+    let terrain = scenario.inner.world.terrain.clone();
     let out = guard(py, move || {
         let pose = Pose::from_matrix(&m)?;
         let k = Intrinsics::from_fov(width, height, hfov_deg, vfov_deg)?;
@@ -317,7 +318,16 @@ pub fn render_depth<'py>(
             return Err(Error::invalid("max_range", max_range, "must be a positive number of metres"));
         }
         let mut d = Vec::new();
-        skyroute_core::session::render::render_depth(&shapes, &pose, &k, width, height, max_range, &mut d);
+        skyroute_core::session::render::render_depth_over(
+            &shapes,
+            terrain.as_ref(),
+            &pose,
+            &k,
+            width,
+            height,
+            max_range,
+            &mut d,
+        );
         Ok(d)
     })?;
     let arr = numpy::ndarray::Array2::from_shape_vec((height, width), out).expect("height * width values");

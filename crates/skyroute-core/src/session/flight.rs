@@ -758,8 +758,11 @@ impl FlightSession {
         }
 
         // The kept path, if it still fits.
-        let kept =
-            self.kept.as_ref().filter(|k| dist(k.target, target) < 1e-9 && !k.field).and_then(|k| self.trimmed(k, position));
+        let kept = self
+            .kept
+            .as_ref()
+            .filter(|k| dist(k.target, target) < 1e-9 && !k.field)
+            .and_then(|k| self.trimmed(k, position));
         let kept_status = self.kept.as_ref().map_or(SessionStatus::Tracking, |k| k.status);
         let kept_ok = kept.as_ref().is_some_and(|p| self.path_clear(p));
         // An unreachable answer stands until the map changes: no replanning in a loop.
@@ -771,8 +774,7 @@ impl FlightSession {
             let lo = polyline_length(p);
             dist(position, target) < lo * (1.0 - self.params.hysteresis) - self.params.hysteresis_m
         });
-        let improve =
-            can_improve && self.since_search >= self.params.improve_every && version != self.searched_version;
+        let improve = can_improve && self.since_search >= self.params.improve_every && version != self.searched_version;
         let need = !kept_ok || (improve && !settled);
 
         let mut chosen: Option<(Vec<P3>, SessionStatus)> =

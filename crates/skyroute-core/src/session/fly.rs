@@ -1,6 +1,6 @@
 //! The flight simulator: a UAV that uses a [`FlightSession`] as a robot would. At each
 //! tick (`rate_hz`) it renders a depth image of the true world from its pose
-//! ([`render_depth`]: the camera looks along the direction of flight), inserts it,
+//! ([`render_depth_over`]: the camera looks along the direction of flight), inserts it,
 //! replans, and moves along the plan for one tick at its speed limits (a point mass
 //! along the path: `v_max`, and `a_max` along the track, braking to stop at the path's
 //! end). Every move is checked against the truth: a move that brings the UAV's body
@@ -35,7 +35,7 @@ use crate::planners::post::{self, PostOptions};
 use crate::scenario::Scenario;
 use crate::session::depth::{Intrinsics, Pose};
 use crate::session::flight::{FlightSession, SessionParams, SessionStatus};
-use crate::session::render::render_depth;
+use crate::session::render::render_depth_over;
 use crate::validity::ObstacleSet;
 use std::time::Instant;
 
@@ -165,7 +165,7 @@ pub fn fly(scn: &Scenario, p: &FlyParams) -> Result<FlightReport> {
         let pose =
             Pose::looking_along(pos, heading).unwrap_or(Pose::looking_along(pos, [1.0, 0.0, 0.0]).expect("unit x"));
         let t = Instant::now();
-        render_depth(&w.obstacles, &pose, &k, p.width, p.height, range, &mut depth);
+        render_depth_over(&w.obstacles, w.terrain.as_ref(), &pose, &k, p.width, p.height, range, &mut depth);
         report.render_s.push(t.elapsed().as_secs_f64());
         let t = Instant::now();
         session.insert_depth(&depth, p.width, p.height, &pose, &k, range)?;

@@ -1,7 +1,9 @@
 //! Depth images of the true world, by exact ray-shape intersection (closed form for every
 //! analytic kind: spheres and domes by the quadratic, cylinders and columns by the
 //! quadratic in x-y and their caps, boxes by slabs, polygon prisms by their edges and
-//! their top face). The simulator's camera; a planner never sees the truth otherwise.
+//! their top face), and a terrain height grid by its bilinear cells (in each cell the
+//! height along a ray is a quadratic in its parameter: the first root, [`terrain_hit`]).
+//! The simulator's camera; a planner never sees the truth otherwise.
 //!
 //! ```
 //! use skyroute_core::session::{depth::{Intrinsics, Pose}, render::render_depth};
@@ -19,6 +21,111 @@
 use crate::geom::{dot, norm, P3};
 use crate::session::depth::{Intrinsics, Pose};
 use crate::shapes::Shape;
+use crate::terrain::Terrain;
+
+/// The smallest `t` in `[0, t_max]` at which the ray `o + t d` meets the ground of
+/// `terrain` (`z <= terrain.height(x, y)`; 0 when `o` is at or below it), over the grid's
+/// x-y extent (outside it there is no ground to see). Exact: the ray's x-y projection is
+/// walked cell by cell, and in each cell the bilinear height along the ray is a quadratic
+/// in `t`, whose first root in the cell is the hit.
+///
+/// ```
+/// use skyroute_core::session::render::terrain_hit;
+/// use skyroute_core::terrain::Terrain;
+/// // A slope rising 1 m per metre along x from z = 0 at x = 0.
+/// let t = Terrain::new([0.0, 0.0], 10.0, 3, 2, vec![0.0, 10.0, 20.0, 0.0, 10.0, 20.0]).unwrap();
+/// let hit = terrain_hit(&t, [0.0, 5.0, 5.0], [1.0, 0.0, 0.0], 50.0).unwrap();
+/// assert!((hit - 5.0).abs() < 1e-9);
+/// assert_eq!(terrain_hit(&t, [0.0, 5.0, 5.0], [-1.0, 0.0, 0.0], 50.0), None);
+/// ```
+pub fn terrain_hit(terrain: &Terrain, o: P3, d: P3, t_max: f64) -> Option<f64> {
+    let r = terrain.resolution;
+    let n = [terrain.nx, terrain.ny];
+    let f0 = [(o[0] - terrain.origin[0]) / r, (o[1] - terrain.origin[1]) / r];
+    let df = [d[0] / r, d[1] / r];
+    // The part of the ray over the grid.
+    let (mut ta, mut tb) = (0.0f64, t_max);
+    for k in 0..2 {
+        let g = (n[k] - 1) as f64;
+        if df[k] == 0.0 {
+            if f0[k] < 0.0 || f0[k] > g {
+                return None;
+            }
+        } else {
+            let (u, v) = ((0.0 - f0[k]) / df[k], (g - f0[k]) / df[k]);
+            ta = ta.max(u.min(v));
+            tb = tb.min(u.max(v));
+        }
+    }
+    if ta > tb || (o[2] + d[2] * ta).min(o[2] + d[2] * tb) > terrain.max_height {
+        return None;
+    }
+    let h = |i: usize, j: usize| terrain.heights[i + terrain.nx * j];
+    let mut s = ta;
+    // Each piece ends on a cell boundary: at most nx + ny pieces, plus the rounding ones.
+    for _ in 0..2 * (n[0] + n[1]) + 4 {
+        // The cell the piece from `s` lies in (a boundary point belongs to the cell ahead).
+        let cell = |k: usize| {
+            let v = f0[k] + df[k] * s;
+            let mut i = v.floor();
+            if df[k] < 0.0 && v == i {
+                i -= 1.0;
+            }
+            (i.max(0.0) as usize).min(n[k] - 2)
+        };
+        let c = [cell(0), cell(1)];
+        let exit = |k: usize| {
+            if df[k] > 0.0 {
+                (c[k] as f64 + 1.0 - f0[k]) / df[k]
+            } else if df[k] < 0.0 {
+                (c[k] as f64 - f0[k]) / df[k]
+            } else {
+                f64::INFINITY
+            }
+        };
+        let se = exit(0).min(exit(1)).min(tb).max(s);
+        // The height along the piece: tx = ax + bx t, ty = ay + by t in the cell.
+        let (h00, h10, h01, h11) = (h(c[0], c[1]), h(c[0] + 1, c[1]), h(c[0], c[1] + 1), h(c[0] + 1, c[1] + 1));
+        let (ax, bx, ay, by) = (f0[0] - c[0] as f64, df[0], f0[1] - c[1] as f64, df[1]);
+        let (b, cc, dd) = (h10 - h00, h01 - h00, h00 - h10 - h01 + h11);
+        // g(t) = z(t) - height(t) = c0 + c1 t + c2 t^2.
+        let c0 = o[2] - (h00 + b * ax + cc * ay + dd * ax * ay);
+        let c1 = d[2] - (b * bx + cc * by + dd * (ax * by + ay * bx));
+        let c2 = -dd * bx * by;
+        if let Some(t) = first_root(c0, c1, c2, s, se) {
+            return Some(t);
+        }
+        if se >= tb {
+            return None;
+        }
+        // Past the boundary (a rounding step when the exit did not move).
+        s = if se > s { se } else { s + 1e-9 * (1.0 + s.abs()) };
+    }
+    None
+}
+
+/// The smallest `t` in `[a, b]` with `c0 + c1 t + c2 t^2 <= 0` (`a` itself when it is).
+fn first_root(c0: f64, c1: f64, c2: f64, a: f64, b: f64) -> Option<f64> {
+    let g = |t: f64| c0 + c1 * t + c2 * t * t;
+    if g(a) <= 0.0 {
+        return Some(a);
+    }
+    let mut roots = [f64::NAN; 2];
+    if c2.abs() < 1e-12 * (c1.abs() + c0.abs()).max(1e-300) {
+        if c1 != 0.0 {
+            roots[0] = -c0 / c1;
+        }
+    } else {
+        let disc = c1 * c1 - 4.0 * c2 * c0;
+        if disc < 0.0 {
+            return None;
+        }
+        // The stable pair of roots.
+        let q = -0.5 * (c1 + c1.signum() * disc.sqrt());
+        roots = [q / c2, if q != 0.0 { c0 / q } else { f64::NAN }];
+    }
+    roots.into_iter().filter(|t| t.is_finite() && *t >= a && *t <= b).min_by(f64::total_cmp)
+}
 
 /// The smallest `t` in `[0, t_max]` at which the ray `o + t d` (`d` a unit vector) meets
 /// `shape` (0 when `o` is inside it), in 3D.
@@ -212,6 +319,21 @@ pub fn render_depth(
     max_range: f64,
     out: &mut Vec<f32>,
 ) {
+    render_depth_over(shapes, None, pose, k, width, height, max_range, out)
+}
+
+/// [`render_depth`] of the shapes and, when given, a terrain's ground ([`terrain_hit`]).
+#[allow(clippy::too_many_arguments)]
+pub fn render_depth_over(
+    shapes: &[Shape],
+    terrain: Option<&Terrain>,
+    pose: &Pose,
+    k: &Intrinsics,
+    width: usize,
+    height: usize,
+    max_range: f64,
+    out: &mut Vec<f32>,
+) {
     out.clear();
     out.reserve(width * height);
     let o = pose.position;
@@ -237,6 +359,10 @@ pub fn render_depth(
                     hit = true;
                 }
             }
+            if let Some(t) = terrain.and_then(|g| terrain_hit(g, o, d, t_best)) {
+                t_best = t;
+                hit = true;
+            }
             out.push(if hit { (t_best / len) as f32 } else { f32::INFINITY });
         }
     }
@@ -245,6 +371,55 @@ pub fn render_depth(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The ground hit lies on the terrain (its height sampled there), every point of the
+    /// ray before it is above the ground (sampled densely), and a ray with no hit stays
+    /// above the ground over the grid within its range.
+    #[test]
+    fn terrain_hits_lie_on_the_sampled_ground_and_nothing_is_met_before() {
+        let (nx, ny, res) = (21usize, 17usize, 2.5);
+        let heights: Vec<f64> = (0..nx * ny)
+            .map(|i| {
+                let (x, y) = ((i % nx) as f64, (i / nx) as f64);
+                6.0 + 4.0 * (0.7 * x).sin() * (0.5 * y).cos() + 0.3 * x
+            })
+            .collect();
+        let t = Terrain::new([1.0, -2.0], res, nx, ny, heights).unwrap();
+        let mut rng = 4242u64;
+        let mut r = || {
+            rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (rng >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut hits, mut misses) = (0, 0);
+        for _ in 0..1000 {
+            let o = [1.0 + 50.0 * r(), -2.0 + 40.0 * r(), 8.0 + 14.0 * r()];
+            if o[2] <= t.height(o[0], o[1]) {
+                continue;
+            }
+            let d = [r() - 0.5, r() - 0.5, -0.6 * r()];
+            let len = norm(d);
+            let d = [d[0] / len, d[1] / len, d[2] / len];
+            let inside = |p: P3| p[0] >= 1.0 && p[0] <= 51.0 && p[1] >= -2.0 && p[1] <= 38.0;
+            let hit = terrain_hit(&t, o, d, 30.0);
+            let end = hit.unwrap_or(30.0);
+            for k in 0..400 {
+                let s = end * k as f64 / 400.0;
+                let p = [o[0] + s * d[0], o[1] + s * d[1], o[2] + s * d[2]];
+                if inside(p) {
+                    assert!(p[2] - t.height(p[0], p[1]) > -1e-9, "{o:?} {d:?}: below the ground at {s} before {hit:?}");
+                }
+            }
+            match hit {
+                Some(s) => {
+                    let p = [o[0] + s * d[0], o[1] + s * d[1], o[2] + s * d[2]];
+                    assert!((p[2] - t.height(p[0], p[1])).abs() < 1e-7, "{o:?} {d:?}: {s}");
+                    hits += 1;
+                }
+                None => misses += 1,
+            }
+        }
+        assert!(hits > 200 && misses > 30, "{hits} hits, {misses} misses");
+    }
 
     /// Every hit is on the surface (signed distance ~ 0), and just before it the ray is
     /// outside (distance > 0): checked against the shapes' exact signed distance.
