@@ -607,7 +607,10 @@ mod tests {
         // The exhaustive walk of one ray per end cell (OctoMap's discretised scan).
         let (mut exact, mut ends) = (std::collections::HashSet::new(), std::collections::HashSet::new());
         for p in pts.iter().filter(|p| ends.insert(p.map(|x| x.floor() as i32))) {
-            traverse(o, *p, |c| exact.insert(c) || true);
+            traverse(o, *p, |c| {
+                exact.insert(c);
+                true
+            });
         }
         let covered = exact.iter().filter(|&&c| m.logodds(c).is_some()).count();
         assert!(covered as f64 >= 0.995 * exact.len() as f64, "{covered} of {}", exact.len());
