@@ -245,3 +245,32 @@ def test_the_hybrid_mode_flies_the_field_and_escapes_the_u_by_a_star() -> None:
     with pytest.raises(skyroute.ParameterError) as e:
         corridor(mode="sideways")
     assert "mode" in str(e.value)
+
+
+def test_the_camera_sees_a_terrain_s_ground() -> None:
+    """``render_depth`` renders a terrain's ground: looking straight down from 40 m over
+    flat ground at 12 m every pixel reads 28 m along the optical axis; with no terrain
+    the same view sees nothing."""
+    rows = [[12.0] * 6 for _ in range(6)]
+    text = f"""
+[world]
+bounds = [[0, 50], [0, 50], [0, 60]]
+[world.terrain]
+resolution = 10.0
+heights = {rows}
+[mission]
+start = [5, 5, 30]
+goal = [45, 45, 40]
+"""
+    pose = look_along([25.0, 25.0, 40.0], [0.0, 0.0, -1.0])
+    depth = skyroute._core.render_depth(
+        skyroute.loads_scenario(text), pose, 16, 12, 60.0, 45.0, 100.0
+    )
+    assert np.allclose(depth, 28.0, atol=1e-4)
+    bare = text.replace("[world.terrain]\nresolution = 10.0\n", "").replace(
+        f"heights = {rows}\n", ""
+    )
+    depth = skyroute._core.render_depth(
+        skyroute.loads_scenario(bare), pose, 16, 12, 60.0, 45.0, 100.0
+    )
+    assert np.isinf(depth).all()
