@@ -3,8 +3,8 @@
 
 use skyroute_core::plan::Status;
 use skyroute_core::scenario::Scenario;
-use skyroute_core::session::flight::FollowMode;
 use skyroute_core::session::fly::{fly, FlyParams};
+use skyroute_core::session::FollowMode;
 use skyroute_core::session::{FlightSession, SessionParams, SessionStatus};
 use std::path::Path;
 

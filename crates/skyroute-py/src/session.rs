@@ -11,7 +11,6 @@ use numpy::{IntoPyArray, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use skyroute_core::geom::P3;
-use skyroute_core::plan::Plan;
 use skyroute_core::session::depth::{Intrinsics, Pose};
 use skyroute_core::session::fly::{fly as fly_core, FlyParams};
 use skyroute_core::session::{FlightSession, SessionParams};
@@ -58,18 +57,6 @@ fn point_arg(field: &str, v: &[f64], dim: usize) -> skyroute_core::Result<P3> {
         p[2] = 0.0;
     }
     Ok(p)
-}
-
-/// The plan JSON as a dict with `path` an `(N, dim)` array.
-fn plan_to_dict<'py>(
-    py: Python<'py>,
-    plan: &Plan,
-    scenario: Option<&serde_json::Value>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let text = plan.to_json_with(scenario);
-    let d = py.import("json")?.call_method1("loads", (text,))?.cast_into::<PyDict>()?;
-    d.set_item("path", path_array(py, &plan.path.points, plan.dim.clamp(2, 3)))?;
-    Ok(d)
 }
 
 /// An online planning session over a scenario's bounds, UAV and goal (nothing known at
@@ -185,7 +172,7 @@ impl PySession {
         let v = velocity.map(|v| point_arg("velocity", &v, dim)).transpose().map_err(|e| to_py(py, e))?;
         let s = &mut self.inner;
         let plan = guard(py, move || s.replan(p, v))?;
-        plan_to_dict(py, &plan, None)
+        crate::plan_dict(py, &plan, None)
     }
 
     /// The known map's clearance at each point of an `(N, 3)` array, metres.
@@ -274,7 +261,7 @@ pub fn fly<'py>(
         let p = FlyParams { width, height, hfov_deg, vfov_deg, rate_hz, max_time_s, goal, session };
         Ok((fly_core(&scn, &p)?, skyroute_core::resolved::scenario_json(&scn)))
     })?;
-    let plan = plan_to_dict(py, &r.plan, Some(&scn_json))?;
+    let plan = crate::plan_dict(py, &r.plan, Some(&scn_json))?;
     let d = PyDict::new(py);
     d.set_item("reached", r.reached)?;
     d.set_item("collisions", r.collisions)?;

@@ -22,8 +22,10 @@ pub mod fly;
 pub mod follow;
 pub mod known;
 pub mod map;
+pub mod params;
 pub mod raycast;
 pub mod render;
 pub mod window;
 
-pub use flight::{FlightSession, SessionParams, SessionStats, SessionStatus};
+pub use flight::{FlightSession, SessionStats, SessionStatus};
+pub use params::{FollowMode, SessionParams, PARAMS};
