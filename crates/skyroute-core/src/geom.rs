@@ -46,6 +46,43 @@ pub fn lerp(a: P3, b: P3, t: f64) -> P3 {
     [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])]
 }
 
+/// The part of the ray `o + t d`, `0 <= t <= t_max`, inside the box `[lo, hi]` over the
+/// first `dim` axes (Liang-Barsky clipping), as `(t0, t1)`; `None` when it misses the box.
+/// The one box clipping of the core: the segment tests of the shape index and the
+/// sight lines (`t_max = 1`, `d = b - a`), the session's ray clipping and the depth
+/// camera's box hits (`t_max = inf`).
+///
+/// ```
+/// use skyroute_core::geom::clip_ray;
+/// let (t0, t1) = clip_ray([-1.0, 0.5, 0.5], [4.0, 0.0, 0.0], [0.0; 3], [1.0; 3], 1.0, 3).unwrap();
+/// assert_eq!((t0, t1), (0.25, 0.5));
+/// assert!(clip_ray([-1.0, 2.0, 0.5], [4.0, 0.0, 0.0], [0.0; 3], [1.0; 3], 1.0, 3).is_none());
+/// // In 2D the third axis is not tested.
+/// assert!(clip_ray([-1.0, 0.5, 9.0], [4.0, 0.0, 0.0], [0.0; 3], [1.0; 3], 1.0, 2).is_some());
+/// ```
+#[inline]
+pub fn clip_ray(o: P3, d: P3, lo: P3, hi: P3, t_max: f64, dim: usize) -> Option<(f64, f64)> {
+    let (mut t0, mut t1) = (0.0f64, t_max);
+    for k in 0..dim {
+        if d[k] == 0.0 {
+            if o[k] < lo[k] || o[k] > hi[k] {
+                return None;
+            }
+            continue;
+        }
+        let (mut u, mut v) = ((lo[k] - o[k]) / d[k], (hi[k] - o[k]) / d[k]);
+        if u > v {
+            std::mem::swap(&mut u, &mut v);
+        }
+        t0 = t0.max(u);
+        t1 = t1.min(v);
+        if t0 > t1 {
+            return None;
+        }
+    }
+    Some((t0, t1))
+}
+
 /// The parameter `t` in `[0, 1]` of the point of the segment `a`-`b` nearest `p`
 /// (0 for a segment of length zero): that point is `lerp(a, b, t)`.
 #[inline]

@@ -40,7 +40,7 @@
 //! assert!((set.clearance([25.0, 5.0, 5.0], 100.0) - 14.0).abs() < 1e-12);
 //! ```
 
-use crate::geom::P3;
+use crate::geom::{clip_ray, P3};
 use crate::shapes::Shape;
 use crate::termination::{Deadline, Stop};
 
@@ -68,27 +68,9 @@ pub(crate) fn clearance_bound((lo, hi): (P3, P3), p: P3, dim: usize, grow: f64) 
 /// the first `dim` axes).
 #[inline]
 pub(crate) fn segment_meets_box((lo, hi): (P3, P3), grow: f64, a: P3, b: P3, dim: usize) -> bool {
-    let (mut t0, mut t1) = (0.0f64, 1.0f64);
-    for k in 0..dim {
-        let (l, h) = (lo[k] - grow, hi[k] + grow);
-        let d = b[k] - a[k];
-        if d == 0.0 {
-            if a[k] < l || a[k] > h {
-                return false;
-            }
-            continue;
-        }
-        let (mut u, mut v) = ((l - a[k]) / d, (h - a[k]) / d);
-        if u > v {
-            std::mem::swap(&mut u, &mut v);
-        }
-        t0 = t0.max(u);
-        t1 = t1.min(v);
-        if t0 > t1 {
-            return false;
-        }
-    }
-    true
+    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let (l, h) = ([lo[0] - grow, lo[1] - grow, lo[2] - grow], [hi[0] + grow, hi[1] + grow, hi[2] + grow]);
+    clip_ray(a, d, l, h, 1.0, dim).is_some()
 }
 
 /// Cells are padded by this fraction of a cell when a box is inserted, so a box that only

@@ -14,7 +14,7 @@
 //! assert_eq!(cells.len(), 5); // four steps in x and one in y
 //! ```
 
-use crate::geom::P3;
+use crate::geom::{clip_ray, P3};
 use crate::grid_walk::{walk, Ties};
 use crate::session::blocks::Cell;
 
@@ -33,26 +33,7 @@ pub fn traverse(a: P3, b: P3, mut visit: impl FnMut(Cell) -> bool) -> usize {
 /// The part of the segment `a -> b` inside the box `[lo, hi]` (Liang-Barsky clipping), as
 /// the parameters `(t0, t1)` with `0 <= t0 <= t1 <= 1`; `None` when it misses the box.
 pub fn clip_to_box(a: P3, b: P3, lo: P3, hi: P3) -> Option<(f64, f64)> {
-    let (mut t0, mut t1) = (0.0f64, 1.0f64);
-    for k in 0..3 {
-        let d = b[k] - a[k];
-        if d == 0.0 {
-            if a[k] < lo[k] || a[k] > hi[k] {
-                return None;
-            }
-            continue;
-        }
-        let (mut u, mut v) = ((lo[k] - a[k]) / d, (hi[k] - a[k]) / d);
-        if u > v {
-            std::mem::swap(&mut u, &mut v);
-        }
-        t0 = t0.max(u);
-        t1 = t1.min(v);
-        if t0 > t1 {
-            return None;
-        }
-    }
-    Some((t0, t1))
+    clip_ray(a, [b[0] - a[0], b[1] - a[1], b[2] - a[2]], lo, hi, 1.0, 3)
 }
 
 #[cfg(test)]

@@ -18,7 +18,7 @@
 //! assert!(depth.iter().all(|&d| (d - 10.0).abs() < 1e-4));
 //! ```
 
-use crate::geom::{dot, norm, P3};
+use crate::geom::{clip_ray, dot, norm, P3};
 use crate::session::depth::{Intrinsics, Pose};
 use crate::shapes::Shape;
 use crate::terrain::Terrain;
@@ -217,25 +217,7 @@ fn column(o: P3, d: P3, c: P3, r: f64, z0: f64, z1: f64) -> Option<f64> {
 }
 
 fn aabox(o: P3, d: P3, lo: P3, hi: P3) -> Option<f64> {
-    let (mut t0, mut t1) = (0.0f64, f64::INFINITY);
-    for k in 0..3 {
-        if d[k] == 0.0 {
-            if o[k] < lo[k] || o[k] > hi[k] {
-                return None;
-            }
-            continue;
-        }
-        let (mut a, mut b) = ((lo[k] - o[k]) / d[k], (hi[k] - o[k]) / d[k]);
-        if a > b {
-            std::mem::swap(&mut a, &mut b);
-        }
-        t0 = t0.max(a);
-        t1 = t1.min(b);
-        if t0 > t1 {
-            return None;
-        }
-    }
-    Some(t0)
+    clip_ray(o, d, lo, hi, f64::INFINITY, 3).map(|(t0, _)| t0)
 }
 
 /// True when `(x, y)` is inside the polygon (crossing number: [`crate::slab::inside_ring`]).
