@@ -258,7 +258,8 @@ def astar(
     a blocked cell. A budget that runs out gives status ``"timeout"``; no path,
     ``"infeasible"``.
 
-    ``algorithm="jps"`` runs Jump Point Search (2D only): the same optimal cost as
+    ``algorithm="jps"`` runs Jump Point Search (2D, and 26-connected 3D with canonical
+    ordering): the same optimal cost as
     ``"astar"`` (ties may pick another path of equal length), the full cell-by-cell path,
     usually far faster on open grids; ``expansions`` then counts jump points.
 

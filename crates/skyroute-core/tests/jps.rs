@@ -193,9 +193,10 @@ fn jps_no_path_budget_deadline_and_weight() {
 
 #[test]
 fn jps_bad_input_names_the_field() {
+    // A 3D map runs 3D Jump Point Search (tests/jps3d.rs).
     let map3 = GridMap::new(&Grid::new(3, [4, 4, 4], [0.0; 3], 1.0)).unwrap();
-    let e = map3.jps([0; 3], [3; 3], &GridSearchOptions::default(), &mut GridSearch::new()).unwrap_err();
-    assert_eq!(e.field(), "algorithm");
+    let r = map3.jps([0; 3], [3; 3], &GridSearchOptions::default(), &mut GridSearch::new()).unwrap();
+    assert!((r.cost - 3.0 * 3f64.sqrt()).abs() < 1e-12);
     let map = GridMap::new(&grid2(&["..#", "..."])).unwrap();
     let mut search = GridSearch::new();
     let e = map.jps([2, 0, 0], [0, 0, 0], &GridSearchOptions::default(), &mut search).unwrap_err();

@@ -13,8 +13,8 @@ pub enum GridAlgorithm {
     Astar,
     /// Jump Point Search ([`GridMap::jps`]).
     Jps,
-    /// Jump Point Search where the map supports it ([`GridMap::supports_jps`]) and the
-    /// costs are uniform, A* otherwise: the same optimal cost either way.
+    /// Jump Point Search where it is the faster search ([`GridMap::auto_is_jps`]) and
+    /// the costs are uniform, A* otherwise: the same optimal cost either way.
     Auto,
 }
 
@@ -37,8 +37,18 @@ impl GridAlgorithm {
 }
 
 impl GridMap {
-    /// True when [`GridMap::jps`] can search this map.
+    /// True when [`GridMap::jps`] can search this map: every map, 2D (Harabor and
+    /// Grastien) or 3D ([`crate::search::jps3d`]).
     pub fn supports_jps(&self) -> bool {
+        self.dim == 2 || self.dim == 3
+    }
+
+    /// True when `"auto"` runs Jump Point Search on this map (uniform costs): in 2D. In
+    /// 3D `"auto"` stays A*: [`crate::search::jps3d`]'s conservative jump points make it
+    /// optimal under both corner rules but slower than A* on the Warframe maps (it scans
+    /// their open volumes ray by ray; `python -m skyroute.bench.astar_bench` measures
+    /// both in one run), so it is there by name (`"jps"`), not by default.
+    pub fn auto_is_jps(&self) -> bool {
         self.dim == 2
     }
 
@@ -54,7 +64,7 @@ impl GridMap {
         match algorithm {
             GridAlgorithm::Astar => self.astar(start, goal, opts, search),
             GridAlgorithm::Jps => self.jps(start, goal, opts, search),
-            GridAlgorithm::Auto if self.supports_jps() => self.jps(start, goal, opts, search),
+            GridAlgorithm::Auto if self.auto_is_jps() => self.jps(start, goal, opts, search),
             GridAlgorithm::Auto => self.astar(start, goal, opts, search),
         }
     }

@@ -5,7 +5,7 @@
 use super::graph::{Graph, NO_PARENT};
 use super::grid_astar::{GridPath, GridSearch, GridSearchOptions};
 use super::lattice::{GridMap, SQRT2};
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 impl GridMap {
     /// Jump Point Search (Harabor and Grastien, AAAI 2011; with `corner_cutting = false`
@@ -16,8 +16,8 @@ impl GridMap {
     /// from it along the directions the pruning rules keep, at their octile distance.
     /// The returned nodes are the full cell-by-cell path (the jump points joined by their
     /// straight or diagonal runs); `expansions` counts expanded jump points. Weight,
-    /// `max_expansions` and the deadline work as in A*. Errors: a 3D map (naming
-    /// `algorithm`), and those of [`GridMap::astar`].
+    /// `max_expansions` and the deadline work as in A*. On a 3D map it runs 3D Jump
+    /// Point Search ([`crate::search::jps3d`]). Errors: those of [`GridMap::astar`].
     ///
     /// ```
     /// use skyroute_core::search::{GridMap, GridSearch, GridSearchOptions, SearchStatus};
@@ -42,8 +42,8 @@ impl GridMap {
         opts: &GridSearchOptions,
         search: &mut GridSearch,
     ) -> Result<GridPath> {
-        if self.dim != 2 {
-            return Err(Error::invalid("algorithm", "jps", "supports 2D grids only (use \"astar\" in 3D)"));
+        if self.dim == 3 {
+            return self.jps3d(start, goal, opts, search);
         }
         opts.validate()?;
         let s = self.endpoint("start", start)?;

@@ -9,6 +9,7 @@
 //!   Point Search and Theta*;
 //! - [`grid_astar`]: A* on a [`GridMap`] with pluggable edge costs ([`GridCosts`]);
 //! - [`jps`]: Jump Point Search on a 2D [`GridMap`];
+//! - [`jps3d`]: Jump Point Search on a 26-connected 3D [`GridMap`] (canonical ordering);
 //! - [`algorithm`]: the choice between the two by name ([`GridAlgorithm`]);
 //! - [`cell_costs`]: per-cell traversal multipliers ([`CellCosts`]) as grid edge costs;
 //! - [`searcher`]: [`GridSearcher`], a grid prepared once for many queries, one at a time
@@ -22,6 +23,7 @@ pub mod engine;
 pub mod graph;
 pub mod grid_astar;
 pub mod jps;
+pub mod jps3d;
 pub mod lattice;
 mod links;
 pub mod searcher;

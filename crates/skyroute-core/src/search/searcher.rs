@@ -97,11 +97,12 @@ impl GridSearcher {
     }
 
     /// The algorithm a query with `algorithm` runs: `Auto` is Jump Point Search where
-    /// the costs are uniform, A* otherwise. Errors: JPS asked for on non-uniform costs
+    /// the costs are uniform and it is the faster search ([`GridMap::auto_is_jps`]: 2D),
+    /// A* otherwise. Errors: JPS asked for on non-uniform costs
     /// (naming `algorithm`).
     pub fn resolve(&self, algorithm: GridAlgorithm) -> Result<GridAlgorithm> {
         match algorithm {
-            GridAlgorithm::Auto if self.uniform() && self.map.supports_jps() => Ok(GridAlgorithm::Jps),
+            GridAlgorithm::Auto if self.uniform() && self.map.auto_is_jps() => Ok(GridAlgorithm::Jps),
             GridAlgorithm::Auto => Ok(GridAlgorithm::Astar),
             GridAlgorithm::Jps if !self.uniform() => {
                 Err(Error::invalid("algorithm", "jps", "needs uniform costs (use \"astar\" or \"auto\")"))
