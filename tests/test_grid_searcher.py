@@ -157,3 +157,24 @@ def test_astar_is_a_one_shot_searcher(movingai_dir: Path) -> None:
         assert a.ok and b.ok
         assert a.length == pytest.approx(p.optimal, abs=1e-6)
         assert b.length == pytest.approx(p.optimal, abs=1e-6)
+
+
+def test_jps_in_3d_matches_astar_under_both_corner_rules() -> None:
+    # 3D Jump Point Search by name: A*'s optimal length on random 3D grids, both corner
+    # rules; "auto" stays A* in 3D (JPS measured slower there, docs/planners/grid_search.md).
+    for seed in range(6):
+        occ = _random_occ((14, 11, 9), 0.3, 40 + seed)
+        occ[0, 0, 0] = occ[13, 10, 8] = False
+        for cut in (False, True):
+            s = skyroute.GridSearcher(occ, corner_cutting=cut)
+            assert s.resolve("auto") == "astar" and s.resolve("jps") == "jps"
+            a = s.search((0, 0, 0), (13, 10, 8), "astar")
+            j = s.search((0, 0, 0), (13, 10, 8), "jps")
+            assert j.planner == "jps" and a.status == j.status
+            if a.ok:
+                assert j.length == pytest.approx(a.length, rel=1e-9)
+                steps = np.abs(np.diff(j.cells, axis=0))
+                assert steps.max() == 1 and steps.sum(axis=1).min() >= 1
+                assert not occ[tuple(j.cells.T)].any()
+            many = s.search_many([((0, 0, 0), (13, 10, 8))] * 3, algorithm="jps")
+            assert [p.length for p in many] == [j.length] * 3

@@ -27,7 +27,8 @@ result); ``tcod`` is graph construction + ``Pathfinder`` + ``path_to``, and
 
 On the 2D grids ``skyroute.astar(..., algorithm="jps")`` (Jump Point Search) is timed
 too, the same whole call; its cost must equal A*'s (1e-9 relative), and ``jps ratio`` is
-tcod / jps (3D has no JPS: ``-``).
+tcod / jps (``-`` on the 3D grid here; 3D JPS is
+timed against A* on the Warframe maps, the ``jps3d`` part below).
 
 ``searcher ms`` times the search alone on a grid converted once
 (``skyroute.GridSearcher(occ).search(..., algorithm="auto")``: JPS in 2D, A* in 3D), and
@@ -41,6 +42,10 @@ when the package runs from a checkout):
   ``--problems`` seeded problems per map, each a whole ``searcher.search(...)`` call
   (Python included); median, p99 and worst time per map, and every length checked
   against the ``.3dscen`` optimum (half a unit of its last printed digit);
+- ``jps3d``: per map, ``--jps-problems`` of those problems (default 3) run with
+  ``algorithm="astar"`` and ``algorithm="jps"`` (3D Jump Point Search) on the same
+  searcher, one after the other; the total time of each, their ratio (A* / JPS: above 1
+  means JPS is faster), and both costs checked against the optimum;
 - ``search_many``: the same problems of one map (``--many-map``, default
   ``Complex.3dmap``) run by ``search_many`` with ``threads=1`` and with every core, and
   the speed-up.
@@ -345,6 +350,58 @@ def warframe(
     return rows
 
 
+def jps3d_vs_astar(
+    root: Path, problems: int = 3, seed: int = 1, maps: Sequence[str] | None = None
+) -> list[dict[str, Any]]:
+    """A* against 3D Jump Point Search on the same Warframe problems, map loaded once."""
+    rows = []
+    names = maps or sorted(p.name for p in (root / "3d").glob("*.3dmap"))
+    for name in names:
+        grid = skyroute.load_movingai(root / "3d" / name)
+        probs = skyroute.load_movingai_scenarios(root / "3d" / f"{name}.3dscen")
+        pick = [probs[i] for i in _sample(len(probs), problems, seed)]
+        searcher = skyroute.GridSearcher(grid)
+        total = {"astar": 0.0, "jps": 0.0}
+        exp = {"astar": 0, "jps": 0}
+        bad = 0
+        for p in pick:
+            for alg in ("astar", "jps"):
+                t = time.perf_counter()
+                plan = searcher.search(p.start, p.goal, algorithm=alg)
+                total[alg] += time.perf_counter() - t
+                exp[alg] += int(plan.stats.get("expansions", 0))
+                if plan.status != "exact" or abs(plan.length - p.optimal) > 5e-9 + 1e-9 * p.optimal:
+                    bad += 1
+        rows.append(
+            {
+                "map": name,
+                "problems": len(pick),
+                "astar_s": total["astar"],
+                "jps_s": total["jps"],
+                "astar_over_jps": total["astar"] / total["jps"],
+                "astar_expansions": exp["astar"],
+                "jps_expansions": exp["jps"],
+                "not_optimal": bad,
+            }
+        )
+    return rows
+
+
+def format_jps3d(rows: Sequence[dict[str, Any]]) -> str:
+    head = (
+        f"{'map':>14} {'problems':>8} {'A* ms':>9} {'JPS ms':>10} {'A*/JPS':>7} "
+        f"{'A* exp':>10} {'JPS exp':>10} {'not optimal':>11}"
+    )
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        lines.append(
+            f"{r['map']:>14} {r['problems']:8d} {1e3 * r['astar_s']:9.1f} "
+            f"{1e3 * r['jps_s']:10.1f} {r['astar_over_jps']:6.3f}x "
+            f"{r['astar_expansions']:10d} {r['jps_expansions']:10d} {r['not_optimal']:11d}"
+        )
+    return "\n".join(lines)
+
+
 def search_many_speedup(
     root: Path, map_name: str, problems: int = 300, seed: int = 1, repeat: int = 3
 ) -> dict[str, Any]:
@@ -411,6 +468,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         default="Complex.3dmap",
         help="the map of the search_many run (default Complex.3dmap)",
     )
+    ap.add_argument(
+        "--jps-problems",
+        type=int,
+        default=3,
+        help="Warframe problems per map for A* against 3D JPS (default 3; 0 skips it)",
+    )
     ap.add_argument("--json", type=Path, help="also write every row to this JSON file")
     args = ap.parse_args(argv)
     cases = (
@@ -438,6 +501,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             + ("" if sm["identical"] else " (RESULTS DIFFER)")
         )
         out["warframe"] = wf
+        if args.jps_problems > 0:
+            jr = jps3d_vs_astar(args.movingai, problems=args.jps_problems, seed=args.seed, maps=maps)
+            print()
+            print(format_jps3d(jr))
+            out["jps3d"] = jr
         out["search_many"] = sm
     if args.json is not None:
         args.json.write_text(json.dumps(out, indent=1))

@@ -85,7 +85,8 @@ fn follows(e: [i32; 3], d: [i32; 3]) -> bool {
 fn tables() -> &'static Tables {
     static T: OnceLock<Tables> = OnceLock::new();
     T.get_or_init(|| {
-        let delta: [[i32; 3]; 27] = std::array::from_fn(|b| [(b % 3) as i32 - 1, ((b / 3) % 3) as i32 - 1, (b / 9) as i32 - 1]);
+        let delta: [[i32; 3]; 27] =
+            std::array::from_fn(|b| [(b % 3) as i32 - 1, ((b / 3) % 3) as i32 - 1, (b / 9) as i32 - 1]);
         let mut sub: [Vec<u8>; 27] = std::array::from_fn(|_| Vec::new());
         let mut need = [[0u32; 27]; 2];
         let mut len = [0.0; 27];
@@ -122,10 +123,19 @@ impl GridMap {
         let t = tables();
         let off: [isize; 27] = std::array::from_fn(|b| {
             let d = t.delta[b];
-            d[0] as isize + d[1] as isize * self.lat.pdims[0] as isize + d[2] as isize * (self.lat.pdims[0] * self.lat.pdims[1]) as isize
+            d[0] as isize
+                + d[1] as isize * self.lat.pdims[0] as isize
+                + d[2] as isize * (self.lat.pdims[0] * self.lat.pdims[1]) as isize
         });
-        let graph =
-            Jps3dGraph { map: self, t, off, goal: g, goal_c: self.icoord(g), cut: opts.corner_cutting, res: self.resolution };
+        let graph = Jps3dGraph {
+            map: self,
+            t,
+            off,
+            goal: g,
+            goal_c: self.icoord(g),
+            cut: opts.corner_cutting,
+            res: self.resolution,
+        };
         let r = search.astar.run(&graph, s, &opts.limits())?;
         let mut nodes = Vec::with_capacity(r.path.len());
         if let Some(&first) = r.path.first() {
