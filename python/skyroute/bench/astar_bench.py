@@ -474,6 +474,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         default=3,
         help="Warframe problems per map for A* against 3D JPS (default 3; 0 skips it)",
     )
+    ap.add_argument(
+        "--jps-maps",
+        nargs="+",
+        help="the maps of the A* / 3D JPS table (default: every map; 3D JPS takes about a "
+        "minute per A1 problem)",
+    )
     ap.add_argument("--json", type=Path, help="also write every row to this JSON file")
     args = ap.parse_args(argv)
     cases = (
@@ -502,7 +508,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         out["warframe"] = wf
         if args.jps_problems > 0:
-            jr = jps3d_vs_astar(args.movingai, problems=args.jps_problems, seed=args.seed, maps=maps)
+            jr = jps3d_vs_astar(
+                args.movingai,
+                problems=args.jps_problems,
+                seed=args.seed,
+                maps=args.jps_maps or maps,
+            )
             print()
             print(format_jps3d(jr))
             out["jps3d"] = jr
