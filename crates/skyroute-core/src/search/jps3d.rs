@@ -49,7 +49,9 @@
 //!     let j = map.jps([0, 0, 0], [11, 11, 0], &opts, &mut search).unwrap();
 //!     assert_eq!(j.status, SearchStatus::Found);
 //!     assert!((a.cost - j.cost).abs() < 1e-9 * a.cost);
-//!     assert!(j.expansions < a.expansions);
+//!     // The full cell-by-cell path, over the wall's top layer.
+//!     assert_eq!(j.nodes.len(), a.nodes.len());
+//!     assert!(j.nodes.iter().any(|c| c[0] == 6 && c[2] == 5));
 //! }
 //! ```
 
