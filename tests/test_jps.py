@@ -60,12 +60,13 @@ def test_jps_default_is_astar_and_budget() -> None:
     assert n.status == "infeasible"
 
 
-def test_jps_bad_algorithm_and_3d_name_the_field() -> None:
+def test_jps_bad_algorithm_names_the_field_and_3d_runs_3d_jps() -> None:
     occ = np.zeros((5, 5), dtype=bool)
     with pytest.raises(skyroute.InvalidValueError, match="algorithm"):
         skyroute.astar(occ, (0, 0), (4, 4), algorithm="dijkstra")
-    with pytest.raises(skyroute.InvalidValueError, match="algorithm"):
-        skyroute.astar(np.zeros((4, 4, 4), dtype=bool), (0, 0, 0), (3, 3, 3), algorithm="jps")
+    plan = skyroute.astar(np.zeros((4, 4, 4), dtype=bool), (0, 0, 0), (3, 3, 3), algorithm="jps")
+    assert plan.planner == "jps" and plan.status == "exact"
+    assert plan.length == pytest.approx(3 * math.sqrt(3), rel=1e-12)
 
 
 def test_jps_matches_the_published_optimal_2d(movingai_dir: Path) -> None:
