@@ -1,8 +1,9 @@
 //! The one walk over the cells of a grid that a segment passes (Amanatides and Woo, "A
 //! fast voxel traversal algorithm for ray tracing", Eurographics 1987): every cell, in
 //! order, with one comparison and one addition per cell, in 2D and 3D. The sensor's rays
-//! ([`crate::sensing`]) and the flight session's ray clearing
-//! ([`crate::session::raycast`]) are this walk.
+//! ([`crate::sensing`]), the flight session's ray clearing
+//! ([`crate::session::raycast`]) and the spatial index of shapes' segment queries (the
+//! x-y cells a segment's shadow crosses, [`crate::shape_index`]) are this walk.
 //!
 //! Coordinates are in cell units: the cell `[i, j, k]` is the unit cube with its lowest
 //! corner at `(i, j, k)`. A 2D walk is a 3D walk with no motion along z (an axis the

@@ -41,6 +41,7 @@
 //! ```
 
 use crate::geom::{clip_ray, P3};
+use crate::grid_walk::{walk, Ties};
 use crate::shapes::Shape;
 use crate::termination::{Deadline, Stop};
 
@@ -476,67 +477,39 @@ impl BoxGrid {
         self.cells_along(a, b, &mut visit)
     }
 
-    /// Calls `visit(cx, cy)` for every cell the x-y shadow of `a`-`b` crosses, in order
-    /// from `a` (cells outside the grid included, for the caller to skip), until it
-    /// returns false (then false). A segment crossing near a cell corner also visits the
-    /// cells on both sides.
+    /// Calls `visit(cx, cy)` for every cell the x-y shadow of `a`-`b` crosses inside the
+    /// grid, in order from `a`, until it returns false (then false): the shadow is clipped
+    /// to the grid's rectangle (no grown box reaches outside it) and walked by the one grid
+    /// walk ([`crate::grid_walk::walk`], its supercover: a shadow through a cell corner
+    /// visits the cells on both sides too). A cell the walk would miss by rounding at a
+    /// border holds no box the segment meets that the cell beside it does not hold too
+    /// (boxes are padded by [`PAD`] of a cell when inserted).
     fn cells_along(&self, a: P3, b: P3, visit: &mut impl FnMut(i64, i64) -> bool) -> bool {
-        let fa = [(a[0] - self.origin[0]) / self.cell, (a[1] - self.origin[1]) / self.cell];
-        let fb = [(b[0] - self.origin[0]) / self.cell, (b[1] - self.origin[1]) / self.cell];
-        let clampc = |v: f64, k: usize| -> i64 { (v.floor() as i64).clamp(0, self.n[k] as i64 - 1) };
-        let (mut cx, mut cy) = (clampc(fa[0], 0), clampc(fa[1], 1));
-        let (ex, ey) = (clampc(fb[0], 0), clampc(fb[1], 1));
-        let d = [fb[0] - fa[0], fb[1] - fa[1]];
-        let step = [if d[0] > 0.0 { 1i64 } else { -1 }, if d[1] > 0.0 { 1i64 } else { -1 }];
-        let next_t = |c: i64, k: usize| -> f64 {
-            if d[k] == 0.0 {
-                return f64::INFINITY;
-            }
-            let edge = if d[k] > 0.0 { (c + 1) as f64 } else { c as f64 };
-            ((edge - fa[k]) / d[k]).max(0.0)
-        };
-        let delta = [
-            if d[0] != 0.0 { 1.0 / d[0].abs() } else { f64::INFINITY },
-            if d[1] != 0.0 { 1.0 / d[1].abs() } else { f64::INFINITY },
-        ];
-        let mut t = [next_t(cx, 0), next_t(cy, 1)];
-        let limit = (ex - cx).unsigned_abs() + (ey - cy).unsigned_abs() + 2;
-        if !visit(cx, cy) {
+        let (o, cell) = (self.origin, self.cell);
+        let lo = [o[0], o[1], 0.0];
+        let hi = [o[0] + self.n[0] as f64 * cell, o[1] + self.n[1] as f64 * cell, 0.0];
+        let d = [b[0] - a[0], b[1] - a[1], 0.0];
+        let Some((t0, t1)) = clip_ray(a, d, lo, hi, 1.0, 2) else { return true };
+        let at = |t: f64| [(a[0] + t * d[0] - o[0]) / cell, (a[1] + t * d[1] - o[1]) / cell, 0.0];
+        // A walk across the grid visits at most three cells a step (a corner's two sides).
+        let budget = 3 * (self.n[0] + self.n[1]) + 8;
+        let mut stopped = false;
+        let visited = walk(at(t0), at(t1), 1.0, Ties::Supercover, budget, |c, _| {
+            let inside = c[0] >= 0 && c[1] >= 0 && c[0] < self.n[0] as i64 && c[1] < self.n[1] as i64;
+            stopped = inside && !visit(c[0], c[1]);
+            !stopped
+        });
+        if stopped {
             return false;
         }
-        for _ in 0..limit {
-            if cx == ex && cy == ey {
-                return true;
-            }
-            let tol = 1e-9;
-            if (t[0] - t[1]).abs() <= tol {
-                // Through a corner: the two side cells too.
-                if !visit(cx + step[0], cy) || !visit(cx, cy + step[1]) {
-                    return false;
-                }
-                cx += step[0];
-                cy += step[1];
-                t[0] += delta[0];
-                t[1] += delta[1];
-            } else if t[0] < t[1] {
-                cx += step[0];
-                t[0] += delta[0];
-            } else {
-                cy += step[1];
-                t[1] += delta[1];
-            }
-            if cx < 0 || cy < 0 || cx >= self.n[0] as i64 || cy >= self.n[1] as i64 {
-                // Left the grid (the segment's end is clamped into it): nothing beyond.
-                return true;
-            }
-            if !visit(cx, cy) {
-                return false;
-            }
+        if visited < budget {
+            return true;
         }
         // Never reached for a finite segment; if rounding ever made the walk miss its
         // end, every cell of the shadow's bounding rectangle is visited (a superset).
-        let (x0, x1) = (clampc(fa[0].min(fb[0]), 0), clampc(fa[0].max(fb[0]), 0));
-        let (y0, y1) = (clampc(fa[1].min(fb[1]), 1), clampc(fa[1].max(fb[1]), 1));
+        let clampc = |v: f64, k: usize| -> i64 { (((v - o[k]) / cell).floor() as i64).clamp(0, self.n[k] as i64 - 1) };
+        let (x0, x1) = (clampc(a[0].min(b[0]), 0), clampc(a[0].max(b[0]), 0));
+        let (y0, y1) = (clampc(a[1].min(b[1]), 1), clampc(a[1].max(b[1]), 1));
         for y in y0..=y1 {
             for x in x0..=x1 {
                 if !visit(x, y) {
