@@ -60,6 +60,7 @@ rust-lint: $(STAMPS)/rust-components
 	$(PYTHON) tools/import_graph.py
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc -p skyroute-core --no-deps --quiet
 
 rust-test:
 	$(CARGO) test --workspace

@@ -359,7 +359,7 @@ impl KnownGrid {
         g
     }
 
-    /// Casts the sensor's rays ([`RayTree`]: to every cell on the boundary of the cube of
+    /// Casts the sensor's rays (`RayTree`: to every cell on the boundary of the cube of
     /// half-size `range`, cut at `range`) from the centre of the node nearest `p`;
     /// returns the newly known blocked node indices. Sensing again from a node already
     /// sensed from (with the same range) finds nothing new and costs nothing: the rays and

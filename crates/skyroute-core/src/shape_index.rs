@@ -17,10 +17,10 @@
 //! Three queries, each a superset of the exact answer that the caller then decides exactly
 //! (the index only prunes, by boxes that provably contain every point of clearance below
 //! zero, so no answer depends on it):
-//! - [`BoxGrid::rect`]: the shapes whose grown box meets an x-y rectangle, each once;
-//! - [`BoxGrid::walk`]: the shapes whose grown box meets a segment, found along the cells
+//! - `BoxGrid::rect`: the shapes whose grown box meets an x-y rectangle, each once;
+//! - `BoxGrid::walk`: the shapes whose grown box meets a segment, found along the cells
 //!   its x-y shadow crosses, in order from its start, each (almost always) once;
-//! - [`BoxGrid::nearest`]: `min(cap, min_i eval(i))` over the shapes, by rings of cells
+//! - `BoxGrid::nearest`: `min(cap, min_i eval(i))` over the shapes, by rings of cells
 //!   around the point, each cell skipped when the distance to its cell box (its x-y
 //!   square, and in 3D the z range of its shapes) cannot beat the best so far, each shape
 //!   when its bounding box cannot: independent of the number of far shapes.
@@ -521,7 +521,7 @@ impl BoxGrid {
     }
 }
 
-/// A spatial index over a list of shapes, owned (no borrow): the [`BoxGrid`] of their
+/// A spatial index over a list of shapes, owned (no borrow): the `BoxGrid` of their
 /// bounding boxes (copies too, so the indices are those of the list), the same index as
 /// [`crate::validity::ObstacleSet`] keeps. Sensing asks it for the shapes near the UAV
 /// instead of scanning every shape of the world.

@@ -12,7 +12,7 @@ use std::borrow::Cow;
 /// (negative inside one: minus the depth below that box's nearest face), with the
 /// outward normal from the box's nearest point. Outside a blocked box the distance is
 /// that of the union of the boxes, so it is 1-Lipschitz and certifies
-/// [`ObstacleSet::segment_clear`] like an analytic shape.
+/// [`ObstacleSet::segment_clear`](crate::validity::ObstacleSet::segment_clear) like an analytic shape.
 ///
 /// A query visits only the cells within its reach of `p`, in Chebyshev shells of growing
 /// radius around `p`'s cell, and stops at the first shell that cannot hold a nearer box:

@@ -6,7 +6,7 @@
 //! ([`super::gridplan::certified_inflation`]: every edge between free nodes then keeps the
 //! inflation, so the path never touches an obstacle between its nodes), nodes outside
 //! the altitude band blocked; start and goal connect to their nearest free nodes with a
-//! clear straight segment; the search ([`crate::astar`]) runs 8-connected in 2D, 26-connected in 3D, with
+//! clear straight segment; the search (`crate::astar`) runs 8-connected in 2D, 26-connected in 3D, with
 //! the mission's edge cost `w_fuel * fuel + w_threat * exposure` ([`MissionCost`]) and the
 //! octile heuristic scaled by the least fuel per metre (admissible). The path is the node
 //! chain with the exact start and goal added at its ends.

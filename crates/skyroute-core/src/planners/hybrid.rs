@@ -29,7 +29,7 @@
 //! for the field ([`VoxelSet`]: the exact distance to the nearest known cell box, found
 //! by scanning only the cells within `rho0 + inflation` of the UAV, so a step costs O(1)
 //! in the number of known cells, and certified moves as for shapes). A* keeps one
-//! [`GridMap`] for the whole flight, with unknown space free, and blocks the nodes of
+//! [`GridMap`](crate::search::GridMap) for the whole flight, with unknown space free, and blocks the nodes of
 //! each newly known voxel in place (`GridMap::set_blocked`, O(1) a node), reusing its
 //! search buffers; a newly known voxel that breaks an edge of the rest of the A* path
 //! being followed triggers a replan from the current node. Every move is checked

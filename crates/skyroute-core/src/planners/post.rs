@@ -166,7 +166,7 @@ pub const VERIFY_GRACE: f64 = 0.05;
 ///   the timing, the length, the route cost and the constraint checks: linear in the
 ///   path's vertices (the cost also in its samples times the threats);
 /// - **mandatory for a plan that claims to have arrived** — the final verification
-///   ([`verify`]) with its obstacle set ([`ObstacleSet::truth_within`]). It runs even
+///   (`verify`) with its obstacle set ([`ObstacleSet::truth_within`]). It runs even
 ///   after the deadline, within [`VERIFY_GRACE`] of `deadline_s` more; a verification
 ///   that cannot finish in that grace leaves the plan unverified, and an unverified plan
 ///   never says `exact`: its status becomes `timeout` (the path kept as the partial path),

@@ -102,7 +102,7 @@ impl Scenario {
     /// over flat ground so does `h_min`; over a terrain a straight leg between two
     /// points in the band can dip under `terrain + h_min` (a ridge between them), so the
     /// lowest height above the terrain along the whole segment is checked
-    /// ([`Terrain::segment_min_above`]).
+    /// ([`Terrain::segment_min_above`](crate::terrain::Terrain::segment_min_above)).
     pub fn segment_altitude_ok(&self, a: P3, b: P3) -> bool {
         if self.world.dim != 3 {
             return true;
@@ -128,7 +128,7 @@ impl Scenario {
         }
     }
 
-    /// Every obstacle must be geometrically valid ([`Shape::validate`]): the one check
+    /// Every obstacle must be geometrically valid ([`Shape::validate`](crate::shapes::Shape::validate)): the one check
     /// that the loaded, the generated and the imported shapes all pass (at load, and
     /// again before planning, for worlds built in code). The error names
     /// `world.obstacles[i]`.

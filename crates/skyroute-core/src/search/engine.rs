@@ -334,7 +334,7 @@ impl AStar {
     }
 
     /// Buffers for graphs of `n` nodes, allocated zeroed: pages are only touched where a
-    /// search goes (see [`GridSearch::for_map`]), so a one-off search on a large graph
+    /// search goes (see [`GridSearch::for_map`](crate::search::GridSearch::for_map)), so a one-off search on a large graph
     /// does not pay for initialising every node.
     pub fn with_nodes(n: usize) -> Self {
         AStar { nodes: Nodes::zeroed(n), generation: 0, heap: MinHeap::default() }

@@ -71,7 +71,7 @@ pub struct GridPath {
     /// How the search ended.
     pub status: SearchStatus,
     /// Found: start to goal. Otherwise the partial path towards the goal (see
-    /// [`SearchResult::path`]).
+    /// [`SearchResult::path`](crate::search::SearchResult::path)).
     pub nodes: Vec<[usize; 3]>,
     /// Path cost: its length in metres (`cells * resolution`) in pure-length mode.
     pub cost: f64,

@@ -3,11 +3,11 @@
 //! - [`graph`]: the [`Graph`] trait the engine searches;
 //! - [`engine`]: the one generic A* ([`AStar`]) with its reusable buffers, heap, budgets
 //!   and results;
-//! - [`links`]: Lazy Theta*'s any-angle links (the engine's `ANY_ANGLE` variant);
+//! - `links`: Lazy Theta*'s any-angle links (the engine's `ANY_ANGLE` variant);
 //! - [`lattice`]: the one padded grid layout ([`Lattice`]: moves, neighbourhood bits,
 //!   corner masks) and [`GridMap`], the free/blocked bytes on it, shared by grid A*, Jump
 //!   Point Search and Theta*;
-//! - [`grid_astar`]: A* on a [`GridMap`] with pluggable edge costs ([`GridCosts`]);
+//! - [`grid_astar`](mod@grid_astar): A* on a [`GridMap`] with pluggable edge costs ([`GridCosts`]);
 //! - [`jps`]: Jump Point Search on a 2D [`GridMap`];
 //! - [`jps3d`]: Jump Point Search on a 26-connected 3D [`GridMap`] (canonical ordering);
 //! - [`algorithm`]: the choice between the two by name ([`GridAlgorithm`]);

@@ -55,7 +55,7 @@ fn pack(b: [i32; 3]) -> u64 {
     (f(b[0]) << 42) | (f(b[1]) << 21) | f(b[2])
 }
 
-/// The inverse of [`pack`].
+/// The inverse of `pack`.
 #[inline]
 pub fn unpack(k: u64) -> [i32; 3] {
     const OFF: i64 = 1 << 20;

@@ -1,5 +1,5 @@
 //! The session's `hybrid` follow mode: the potential field of the APF planners (their
-//! [`ForceModel`] and [`ApfStepper`], `planners::apf*`) rolled out ahead of the UAV on
+//! [`ForceModel`](crate::planners::apf::ForceModel) and [`ApfStepper`], `planners::apf*`) rolled out ahead of the UAV on
 //! what is known, as the hybrid planner flies it; a trap on the rollout hands over to
 //! the window A* ([`super::flight`] decides when).
 //!
