@@ -57,21 +57,7 @@ impl GridMap {
             res: self.resolution,
         };
         let r = search.astar.run(&graph, s, &opts.limits())?;
-        let mut nodes = Vec::with_capacity(r.path.len());
-        if let Some(&first) = r.path.first() {
-            nodes.push(self.coord(first));
-        }
-        for w in r.path.windows(2) {
-            let (a, b) = (self.icoord(w[0]), self.icoord(w[1]));
-            let (dx, dy) = ((b[0] - a[0]).signum(), (b[1] - a[1]).signum());
-            let step = dx as isize + dy as isize * graph.sy;
-            let n = (b[0] - a[0]).abs().max((b[1] - a[1]).abs());
-            let mut id = w[0] as isize;
-            for _ in 0..n {
-                id += step;
-                nodes.push(self.coord(id as u32));
-            }
-        }
+        let nodes = self.unjump(&r.path);
         Ok(GridPath { status: r.status, nodes, cost: r.cost, expansions: r.expansions })
     }
 }

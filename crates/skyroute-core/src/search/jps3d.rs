@@ -57,7 +57,7 @@
 
 use super::graph::Graph;
 use super::grid_astar::{GridPath, GridSearch, GridSearchOptions};
-use super::lattice::{nbit, GridMap, SQRT2, SQRT3};
+use super::lattice::{GridMap, SQRT2, SQRT3};
 use crate::error::Result;
 use std::sync::OnceLock;
 
@@ -139,21 +139,7 @@ impl GridMap {
             res: self.resolution,
         };
         let r = search.astar.run(&graph, s, &opts.limits())?;
-        let mut nodes = Vec::with_capacity(r.path.len());
-        if let Some(&first) = r.path.first() {
-            nodes.push(self.coord(first));
-        }
-        for w in r.path.windows(2) {
-            let (a, b) = (self.icoord(w[0]), self.icoord(w[1]));
-            let d = [(b[0] - a[0]).signum(), (b[1] - a[1]).signum(), (b[2] - a[2]).signum()];
-            let n = (0..3).map(|k| (b[k] - a[k]).abs()).max().unwrap_or(0);
-            let step = off[nbit(d) as usize];
-            let mut id = w[0] as isize;
-            for _ in 0..n {
-                id += step;
-                nodes.push(self.coord(id as u32));
-            }
-        }
+        let nodes = self.unjump(&r.path);
         Ok(GridPath { status: r.status, nodes, cost: r.cost, expansions: r.expansions })
     }
 }

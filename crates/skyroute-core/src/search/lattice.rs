@@ -426,6 +426,29 @@ impl GridMap {
         self.lat.icoord(id)
     }
 
+    /// The grid coordinates of every node along a path of straight jumps (each pair of
+    /// consecutive ids a straight or diagonal run of equal steps, as 2D and 3D Jump Point
+    /// Search return it), the first node included.
+    pub(super) fn unjump(&self, path: &[u32]) -> Vec<[usize; 3]> {
+        let p = &self.lat.pdims;
+        let stride = [1isize, p[0] as isize, (p[0] * p[1]) as isize];
+        let mut nodes = Vec::with_capacity(path.len());
+        if let Some(&first) = path.first() {
+            nodes.push(self.coord(first));
+        }
+        for w in path.windows(2) {
+            let (a, b) = (self.icoord(w[0]), self.icoord(w[1]));
+            let step: isize = (0..3).map(|k| (b[k] - a[k]).signum() as isize * stride[k]).sum();
+            let n = (0..3).map(|k| (b[k] - a[k]).abs()).max().unwrap_or(0);
+            let mut id = w[0] as isize;
+            for _ in 0..n {
+                id += step;
+                nodes.push(self.coord(id as u32));
+            }
+        }
+        nodes
+    }
+
     /// True when grid coordinates `c` are a free node.
     pub fn is_free(&self, c: [usize; 3]) -> bool {
         self.in_range(c) && self.free[self.id(c) as usize] == 1
