@@ -295,20 +295,29 @@ def test_viewer_footprint_is_pythons(browser_page: Any, tmp_path: Path):
         {"kind": "box", "min": [0, 1, 2], "max": [3, 5, 8]},
         {"kind": "polygon", "vertices": [[0, 0], [4, 0], [4, 3], [2, 5], [0, 3]], "height": 10},
         {"kind": "polygon", "vertices": [[0, 3], [2, 5], [4, 3], [4, 0], [0, 0]], "height": 10},
-        {"kind": "slab", "vertices": [[0, 0], [0, 9], [9, 9], [9, 0]], "holes": [[[3, 3], [6, 3], [6, 6]]],
-         "floor": 10, "ceiling": 50},
+        {
+            "kind": "slab",
+            "vertices": [[0, 0], [0, 9], [9, 9], [9, 0]],
+            "holes": [[[3, 3], [6, 3], [6, 6]]],
+            "floor": 10,
+            "ceiling": 50,
+        },
         {"kind": "weird", "center": [0, 0], "radius": 1},
     ]
     html = write_view(_plan_dict(), tmp_path / "view.html", tiles=None)
     browser_page.page.goto(html.resolve().as_uri())
     browser_page.page.wait_for_function(READY)
-    got = browser_page.page.evaluate("(shapes) => shapes.map((s) => window.__skyroute.footprint(s))", shapes)
+    got = browser_page.page.evaluate(
+        "(shapes) => shapes.map((s) => window.__skyroute.footprint(s))", shapes
+    )
     for shape, ts in zip(shapes, got, strict=True):
         py = ring(shape, segments=64)
         if py is None:
             assert ts is None, shape
             continue
         assert ts is not None and len(ts) == len(py), shape
-        err = max(abs(a - b) for p, q in zip(py, ts, strict=True) for a, b in zip(p, q, strict=True))
+        err = max(
+            abs(a - b) for p, q in zip(py, ts, strict=True) for a, b in zip(p, q, strict=True)
+        )
         assert err < 1e-9, (shape["kind"], err)
     assert browser_page.errors == []
