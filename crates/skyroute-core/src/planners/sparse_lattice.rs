@@ -152,7 +152,7 @@ impl<'a, const ANY: bool> SparseGraph<'a, ANY> {
             origin: [w.bounds[0][0], w.bounds[1][0], w.bounds[2][0]],
             res,
             size,
-            table: RefCell::new(NodeTable::new()),
+            table: RefCell::new(NodeTable::with_extent(size)),
             state: RefCell::new(Vec::new()),
             moves: mv,
             need_margin,

@@ -63,7 +63,16 @@ pub fn unpack(k: u64) -> [u32; 3] {
 pub struct NodeTable {
     ids: HashMap<u64, u32, BuildHasherDefault<KeyHasher>>,
     keys: Vec<u64>,
+    /// A lattice small enough to index directly ([`NodeTable::with_extent`]): per node
+    /// (x fastest), its id plus one, 0 when not yet interned. Empty: the hash map.
+    direct: Vec<u32>,
+    /// The lattice's nodes along x and y (direct indexing only).
+    extent: [u64; 2],
 }
+
+/// The largest lattice [`NodeTable::with_extent`] indexes directly (4 bytes a node,
+/// allocated zeroed, so the pages a search never touches are never backed).
+pub const MAX_DIRECT: u64 = 1 << 25;
 
 impl std::fmt::Debug for KeyHasher {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -77,12 +86,52 @@ impl NodeTable {
         Self::default()
     }
 
+    /// A table for a lattice of `size` nodes per axis: indexed directly when it has at
+    /// most [`MAX_DIRECT`] nodes (an array look-up instead of a hash probe per
+    /// neighbour; the ids, in first-seen order, are those of the hash map), else hashed.
+    /// Coordinates given to a directly indexed table must lie inside `size`.
+    ///
+    /// ```
+    /// use skyroute_core::search::sparse::NodeTable;
+    /// let mut t = NodeTable::with_extent([100, 100, 10]);
+    /// assert_eq!(t.intern([5, 7, 2]), (0, true));
+    /// assert_eq!(t.intern([5, 7, 2]), (0, false));
+    /// assert_eq!(t.get([5, 7, 2]), Some(0));
+    /// assert_eq!(t.get([5, 7, 3]), None);
+    /// ```
+    pub fn with_extent(size: [u32; 3]) -> Self {
+        let n = size.iter().map(|&v| u64::from(v)).product::<u64>();
+        if n == 0 || n > MAX_DIRECT {
+            return Self::new();
+        }
+        NodeTable {
+            direct: vec![0u32; n as usize],
+            extent: [u64::from(size[0]), u64::from(size[1])],
+            ..Self::default()
+        }
+    }
+
+    #[inline]
+    fn slot(&self, c: [u32; 3]) -> usize {
+        (u64::from(c[0]) + self.extent[0] * (u64::from(c[1]) + self.extent[1] * u64::from(c[2]))) as usize
+    }
+
     /// The id of lattice node `c` (x, y below [`MAX_XY`], z below [`MAX_Z`]; not
     /// checked), and whether it was new.
     #[inline]
     pub fn intern(&mut self, c: [u32; 3]) -> (u32, bool) {
         let k = pack(c);
         let next = self.keys.len() as u32;
+        if !self.direct.is_empty() {
+            let i = self.slot(c);
+            let v = self.direct[i];
+            if v != 0 {
+                return (v - 1, false);
+            }
+            self.direct[i] = next + 1;
+            self.keys.push(k);
+            return (next, true);
+        }
         match self.ids.entry(k) {
             Entry::Occupied(o) => (*o.get(), false),
             Entry::Vacant(v) => {
@@ -95,6 +144,9 @@ impl NodeTable {
 
     /// The id of `c` if it has been interned.
     pub fn get(&self, c: [u32; 3]) -> Option<u32> {
+        if !self.direct.is_empty() {
+            return self.direct.get(self.slot(c)).and_then(|&v| v.checked_sub(1));
+        }
         self.ids.get(&pack(c)).copied()
     }
 
@@ -116,7 +168,8 @@ impl NodeTable {
 
     /// Bytes held, about (the key vector and the map's slots).
     pub fn bytes(&self) -> usize {
-        self.keys.capacity() * 8 + self.ids.capacity() * 13
+        // The direct index: at least 4 bytes per id (the pages the ids touched).
+        self.keys.capacity() * 8 + self.ids.capacity() * 13 + self.keys.len().min(self.direct.len()) * 4
     }
 }
 
@@ -135,5 +188,21 @@ mod tests {
         }
         assert_eq!(t.get([5, 3, 305 % 7]), Some(305));
         assert_eq!(t.get([5, 300, 0]), None);
+    }
+
+    #[test]
+    fn direct_index_numbers_as_the_hash_map() {
+        let mut h = NodeTable::new();
+        let mut d = NodeTable::with_extent([37, 41, 13]);
+        assert!(!d.direct.is_empty());
+        let mut x = 12345u64;
+        for _ in 0..20_000 {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let c = [(x >> 20) as u32 % 37, (x >> 30) as u32 % 41, (x >> 40) as u32 % 13];
+            assert_eq!(h.intern(c), d.intern(c));
+            assert_eq!(d.coord(d.get(c).unwrap()), c);
+        }
+        assert_eq!(h.len(), d.len());
+        assert!(NodeTable::with_extent([1 << 12, 1 << 12, 4]).direct.is_empty());
     }
 }
