@@ -39,7 +39,7 @@ use crate::search::{AStar, Graph, SearchLimits, SearchStatus};
 use crate::shapes::Shape;
 use crate::termination::{Deadline, Limits, Stop};
 use crate::validity::ObstacleSet;
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 
 /// Bytes a sparse search holds per interned node, about: the table (key, map slot), the
 /// node's state, the engine's buffers (stamp, g, parent) and its open-list entries.
@@ -99,6 +99,8 @@ pub struct SparseGraph<'a, const ANY: bool> {
     goal: u32,
     goal_p: P3,
     h_scale: f64,
+    /// The last `from` of [`Graph::direct_cost`] and its point.
+    from_cache: Cell<(u32, P3)>,
 }
 
 impl<'a, const ANY: bool> SparseGraph<'a, ANY> {
@@ -166,6 +168,7 @@ impl<'a, const ANY: bool> SparseGraph<'a, ANY> {
             goal: u32::MAX,
             goal_p: [0.0; 3],
             h_scale: cost.w_fuel * cost.fuel_per_m,
+            from_cache: Cell::new((u32::MAX, [0.0; 3])),
         })
     }
 
@@ -183,6 +186,19 @@ impl<'a, const ANY: bool> SparseGraph<'a, ANY> {
     #[inline]
     pub fn point(&self, id: u32) -> P3 {
         self.at(self.table.borrow().coord(id))
+    }
+
+    /// The point of `from`, through a one-entry cache: Lazy Theta* links all the
+    /// successors of an expansion to the same grandparent.
+    #[inline]
+    fn link_start(&self, from: u32) -> P3 {
+        let (id, p) = self.from_cache.get();
+        if id == from {
+            return p;
+        }
+        let p = self.point(from);
+        self.from_cache.set((from, p));
+        p
     }
 
     /// How many nodes the search has touched (interned).
@@ -415,7 +431,9 @@ impl<const ANY: bool> Graph for SparseGraph<'_, ANY> {
     }
 
     fn successors<F: FnMut(u32, f64)>(&self, node: u32, mut visit: F) {
-        let c = self.table.borrow().coord(node);
+        let mut table = self.table.borrow_mut();
+        let mut state = self.state.borrow_mut();
+        let c = table.coord(node);
         let mut ids = [(0u32, 0u8); 26];
         let mut mask = 0u32;
         for (k, &(d, bit, _, _)) in self.moves.iter().enumerate() {
@@ -429,12 +447,20 @@ impl<const ANY: bool> Graph for SparseGraph<'_, ANY> {
             if !inside {
                 continue;
             }
-            let (id, s) = self.node(n);
+            let (id, new) = table.intern(n);
+            let s = if new {
+                let s = self.evaluate(self.at(n));
+                state.push(s);
+                s
+            } else {
+                state[id as usize]
+            };
             ids[k] = (id, s.class);
             if s.class != BLOCKED {
                 mask |= 1 << bit;
             }
         }
+        drop((table, state));
         let p = self.at(c);
         let check_band = self.terrain && !ANY && p[2] < self.floor_clear_z;
         for (k, &(d, _, need, fuel)) in self.moves.iter().enumerate() {
@@ -453,8 +479,31 @@ impl<const ANY: bool> Graph for SparseGraph<'_, ANY> {
 
     #[inline]
     fn direct_cost(&self, from: u32, to: u32) -> f64 {
-        let (a, b) = (self.point(from), self.point(to));
+        let (a, b) = (self.link_start(from), self.point(to));
         self.segment_cost(a, b)
+    }
+
+    /// Plain costs: `w_fuel * (fuel_per_m * length + climb terms)`, compared on the
+    /// squared length first (no square root for a link that cannot improve).
+    #[inline]
+    fn direct_cost_below(&self, from: u32, to: u32, limit: f64) -> Option<f64> {
+        if !self.plain {
+            let c = self.direct_cost(from, to);
+            return (c < limit).then_some(c);
+        }
+        let (a, b) = (self.link_start(from), self.point(to));
+        let dz = b[2] - a[2];
+        let fixed = self.cost.w_fuel * self.cost.vertical_fuel(dz);
+        let room = limit - fixed;
+        let k = self.h_scale;
+        let d2 = (b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + dz * dz;
+        // A little slack: a link the bound cannot settle is priced exactly, so the
+        // answer is always `direct_cost`'s.
+        if room <= 0.0 || k * k * d2 > room * room * (1.0 + 1e-9) {
+            return None;
+        }
+        let c = self.segment_cost(a, b);
+        (c < limit).then_some(c)
     }
 
     fn visible(&self, from: u32, to: u32) -> bool {
