@@ -9,7 +9,8 @@ that tests the same inflated analytic obstacles (``Scenario.clearance_at``, skyr
 exact clearance) and the same bounds.
 Reported, in the same run: path length, time, and the ratios.
 
-``python -m skyroute.bench.ompl_bench [--seed 1] [--budget 1.0] [--size 128]``
+``python -m skyroute.bench.ompl_bench [--seed 1] [--budget 1.0] [--size 128]
+[--resolution 1] [--heuristic-weight 1.05]``
 
 >>> from skyroute.bench.ompl_bench import random_world
 >>> w = random_world(size=32, fill=0.1, seed=1)
@@ -92,20 +93,30 @@ def _scenario(w: dict[str, Any], resolution: float = 1.0) -> skyroute.Scenario:
     return skyroute.loads_scenario(json.dumps(raw), format="json")
 
 
-def run_skyroute(w: dict[str, Any], repeats: int = 5, resolution: float = 1.0) -> dict[str, Any]:
+def run_skyroute(
+    w: dict[str, Any],
+    repeats: int = 5,
+    resolution: float = 1.0,
+    heuristic_weight: float | None = None,
+) -> dict[str, Any]:
     """skyroute's any-angle plan with shortcutting on a grid of ``resolution`` metres:
-    best-of-``repeats`` time."""
+    best-of-``repeats`` time. ``heuristic_weight``: the search's (None: the planner's
+    default)."""
     scn = _scenario(w, resolution)
     planner = "theta_star" if "theta_star" in skyroute.PLANNERS else "astar"
+    params: dict[str, Any] = {}
+    if heuristic_weight is not None:
+        params["heuristic_weight"] = heuristic_weight
     times = []
     plan = None
     for _ in range(repeats):
         t = time.perf_counter()
-        plan = skyroute.plan(scn, planner, shortcut=True)
+        plan = skyroute.plan(scn, planner, shortcut=True, **params)
         times.append(time.perf_counter() - t)
     assert plan is not None
+    weight = "" if heuristic_weight is None else f", w = {heuristic_weight:g}"
     return {
-        "planner": f"skyroute {planner}+shortcut, {resolution:g} m grid",
+        "planner": f"skyroute {planner}+shortcut, {resolution:g} m grid{weight}",
         "status": plan.status,
         "length": plan.length,
         "time_s": min(times),
@@ -170,11 +181,17 @@ def _seeds(text: str) -> list[int]:
 
 
 def run_seed(
-    w: dict[str, Any], resolutions: Sequence[float], budget: float
+    w: dict[str, Any],
+    resolutions: Sequence[float],
+    budget: float,
+    weights: Sequence[float | None] = (None,),
 ) -> list[dict[str, Any]]:
-    """skyroute at each resolution, then OMPL (when installed), on one world; each row
-    gets ``ratio`` (length / best exact OMPL length) and ``speedup`` (budget / time)."""
-    rows = [run_skyroute(w, resolution=r) for r in resolutions]
+    """skyroute at each resolution and heuristic weight, then OMPL (when installed), on
+    one world; each row gets ``ratio`` (length / best exact OMPL length) and ``speedup``
+    (budget / time)."""
+    rows = [
+        run_skyroute(w, resolution=r, heuristic_weight=hw) for r in resolutions for hw in weights
+    ]
     ours = len(rows)
     try:
         rows += [run_ompl(w, name, budget) for name in ("InformedRRTstar", "BITstar")]
@@ -199,16 +216,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         action="append",
         help="skyroute grid resolution in metres (repeatable; default 1, 2 and 4)",
     )
+    p.add_argument(
+        "--heuristic-weight",
+        type=float,
+        action="append",
+        help="skyroute's search heuristic weight (repeatable; default the planner's own)",
+    )
     p.add_argument("--json", help="write every row to this JSON file")
     a = p.parse_args(argv)
     resolutions = a.resolution or [1.0, 2.0, 4.0]
+    weights: list[float | None] = list(a.heuristic_weight or [None])
     every: list[dict[str, Any]] = []
     for seed in _seeds(a.seed):
         w = random_world(a.size, a.fill, seed)
         print(
             f"world {a.size}^3, {len(w['obstacles'])} obstacles, fill {w['fill']:.1%}, seed {seed}"
         )
-        rows = run_seed(w, resolutions, a.budget)
+        rows = run_seed(w, resolutions, a.budget, weights)
         print(
             "| planner | status | length (m) | time (s) | length / best OMPL | OMPL budget / time |"
         )
