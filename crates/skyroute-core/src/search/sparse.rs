@@ -71,8 +71,9 @@ pub struct NodeTable {
 }
 
 /// The largest lattice [`NodeTable::with_extent`] indexes directly (4 bytes a node,
-/// allocated zeroed, so the pages a search never touches are never backed).
-pub const MAX_DIRECT: u64 = 1 << 25;
+/// allocated zeroed, so the pages a search never touches are never backed: at most
+/// 64 MiB of address space, a 256³ lattice).
+pub const MAX_DIRECT: u64 = 1 << 24;
 
 impl std::fmt::Debug for KeyHasher {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
