@@ -85,6 +85,18 @@ pub fn block_outside_band_until(grid: &mut Grid, scn: &Scenario, deadline: &Dead
 /// The free node nearest to `p` whose straight connection to `p` is clear of `obs`
 /// (searched in growing rings up to 3 cells).
 pub fn connect_node(grid: &Grid, obs: &ObstacleSet, p: P3) -> Option<[usize; 3]> {
+    connect_node_where(grid, |c| grid.blocked[grid.index(c)], obs, p)
+}
+
+/// As [`connect_node`], with the nodes `blocked` tells (a grid whose `blocked` array
+/// leaves some blocked nodes out, as the hybrid's known grid leaves the nodes off its
+/// voxel map).
+pub fn connect_node_where(
+    grid: &Grid,
+    blocked: impl Fn([usize; 3]) -> bool,
+    obs: &ObstacleSet,
+    p: P3,
+) -> Option<[usize; 3]> {
     let r = grid.resolution;
     let mut best: Option<(f64, [usize; 3])> = None;
     for ring in 1..=3usize {
@@ -94,7 +106,7 @@ pub fn connect_node(grid: &Grid, obs: &ObstacleSet, p: P3) -> Option<[usize; 3]>
             for y in a[1]..=b[1] {
                 for x in a[0]..=b[0] {
                     let c = [x, y, z];
-                    if grid.blocked[grid.index(c)] {
+                    if blocked(c) {
                         continue;
                     }
                     let q = grid.point(c);

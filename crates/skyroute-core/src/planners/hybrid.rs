@@ -79,7 +79,7 @@
 use super::apf::{ApfStepper, ObstacleSet, StepOutcome, VoxelSet};
 use super::apf_model::{self, Model};
 use super::gridplan::{block_outside_band_until, grid_inflation, planning_grid_within, use_sparse};
-use super::hybrid_known::{block_outside_map, block_voxel, KnownMap, Route};
+use super::hybrid_known::{block_voxel, on_map_axes, KnownMap, Route};
 use super::sparse_lattice::{self, SparseOptions};
 use crate::error::{Error, Result};
 use crate::event::EventKind;
@@ -416,6 +416,7 @@ impl<'a> Flight<'a> {
         }
         if self.map.is_none() {
             let world = &self.scn.world;
+            let mut on_map = None;
             let mut g = if self.sensed.is_none() && self.voxels.is_none() {
                 planning_grid_within(world, self.grid_inflation, &self.limits)?
             } else {
@@ -430,7 +431,8 @@ impl<'a> Flight<'a> {
                     g.block_shape_until(&world.obstacles[i], self.grid_inflation, &deadline, |_| {})?;
                 }
                 if let Some(vs) = &self.voxels {
-                    block_outside_map(&mut g, vs.truth);
+                    // The nodes off the map are blocked by `on_map`, never written.
+                    on_map = on_map_axes(&g, vs.truth);
                     for &v in &vs.order {
                         block_voxel(&mut g, vs.truth, v, self.grid_inflation, |_| {});
                     }
@@ -439,7 +441,7 @@ impl<'a> Flight<'a> {
             };
             block_outside_band_until(&mut g, self.scn, &deadline)?;
             deadline.check("building the known grid")?;
-            self.map = Some(KnownMap::new(g, self.opts, &deadline)?);
+            self.map = Some(KnownMap::new(g, on_map, self.opts));
             self.grid_build_s += t0.elapsed().as_secs_f64();
             self.grid_builds += 1;
         }
