@@ -29,9 +29,13 @@
 //! for the field ([`VoxelSet`]: the exact distance to the nearest known cell box, found
 //! by scanning only the cells within `rho0 + inflation` of the UAV, so a step costs O(1)
 //! in the number of known cells, and certified moves as for shapes). A* keeps one
-//! [`GridMap`] for the whole flight, with unknown space free, and blocks the nodes of
-//! each newly known voxel in place (`GridMap::set_blocked`, O(1) a node), reusing its
-//! search buffers; a newly known voxel that breaks an edge of the rest of the A* path
+//! known grid for the whole flight, with unknown space free (allocated zeroed: only its
+//! known-blocked nodes are written; the nodes off the map are blocked per axis, never
+//! written), and searches a window of it around the start and the goal whose answer is
+//! certified to be the whole grid's, else a wider one, else the whole grid
+//! (`hybrid_known::KnownMap`); it blocks the nodes of each newly known voxel in place
+//! (`GridMap::set_blocked`, O(1) a node), reusing the window and its search buffers
+//! while they hold the next search; a newly known voxel that breaks an edge of the rest of the A* path
 //! being followed triggers a replan from the current node. Every move is checked
 //! against the true map by exact cell-box distances: touching a voxel not yet sensed is
 //! status `collision`. Analytic obstacles in the same world are sensed as above.
@@ -44,7 +48,8 @@
 //! (`stats.search_time_s`: known grid built and searched), `stats.searches`,
 //! `stats.grid_builds` with `stats.grid_build_time_s`, and `stats.sense_time_s`
 //! (`grid_builds` is 0 or 1: the known grid is built once, at the first search, and only
-//! updated in place after that).
+//! updated in place after that; the windows' search maps are built within the searches'
+//! time).
 //!
 //! Parameters: those of the APF model flown (see `apf_improved` / `apf3d_planes`), plus
 //! the hybrid's own, declared in [`PARAMS`] (`apf`, `max_escapes`, `d_exit_m` and the shared

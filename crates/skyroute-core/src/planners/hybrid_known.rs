@@ -200,8 +200,8 @@ impl KnownMap {
     /// least cost per octile cell of a move and the heuristic's cost per octile cell.
     fn certificate_scales(&self, scn: &Scenario, cost_world: &World) -> Option<(f64, f64)> {
         let m = &scn.cost;
-        let position_free = !(m.w_altitude > 0.0)
-            && !(m.w_threat > 0.0 && cost_world.threats.iter().any(|t| t.intensity > 0.0));
+        let position_free =
+            !(m.w_altitude > 0.0) && !(m.w_threat > 0.0 && cost_world.threats.iter().any(|t| t.intensity > 0.0));
         let monotone = m.w_fuel >= 0.0 && m.fuel_per_m_climb >= 0.0 && m.fuel_per_m_descent >= 0.0;
         if !(position_free && monotone && self.opts.heuristic_weight == 1.0) {
             return None;
@@ -296,7 +296,10 @@ impl KnownMap {
             let lo = w.lo;
             self.win = Some(w);
             if ok {
-                break GridPath { nodes: found.nodes.iter().map(|c| [0, 1, 2].map(|k| c[k] + lo[k])).collect(), ..found };
+                break GridPath {
+                    nodes: found.nodes.iter().map(|c| [0, 1, 2].map(|k| c[k] + lo[k])).collect(),
+                    ..found
+                };
             }
             margin *= 2;
         };
