@@ -200,8 +200,10 @@ impl KnownMap {
     /// least cost per octile cell of a move and the heuristic's cost per octile cell.
     fn certificate_scales(&self, scn: &Scenario, cost_world: &World) -> Option<(f64, f64)> {
         let m = &scn.cost;
-        let position_free =
-            !(m.w_altitude > 0.0) && !(m.w_threat > 0.0 && cost_world.threats.iter().any(|t| t.intensity > 0.0));
+        // The edge costs' altitude and threat terms (`MissionEdge`) depend on positions.
+        let altitude = m.w_altitude > 0.0;
+        let threat = m.w_threat > 0.0 && cost_world.threats.iter().any(|t| t.intensity > 0.0);
+        let position_free = !(altitude || threat);
         let monotone = m.w_fuel >= 0.0 && m.fuel_per_m_climb >= 0.0 && m.fuel_per_m_descent >= 0.0;
         if !(position_free && monotone && self.opts.heuristic_weight == 1.0) {
             return None;
