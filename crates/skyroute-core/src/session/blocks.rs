@@ -187,6 +187,65 @@ impl<T> BlockStore<T> {
     }
 }
 
+/// Entries of a [`SlotCache`] (a power of two).
+const CACHE_ENTRIES: usize = 64;
+
+/// A small direct-mapped cache of block slots in front of a [`BlockStore`]'s hash index,
+/// for a pass that looks up the blocks around a few cells again and again (the distance
+/// field's waves look up 26 neighbours and their sites per cell, nearly all in the one or
+/// two blocks of the cell). An entry holds a block key and its slot, or that the block is
+/// absent. The cache is only valid while the store's slots are: make a new one after a
+/// block is removed, and tell it of every block the pass inserts ([`SlotCache::put`]).
+#[derive(Debug, Clone)]
+pub struct SlotCache {
+    keys: [u64; CACHE_ENTRIES],
+    slots: [u32; CACHE_ENTRIES],
+}
+
+/// The slot recorded for an absent block.
+const ABSENT: u32 = u32::MAX;
+
+impl Default for SlotCache {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl SlotCache {
+    /// An empty cache.
+    pub fn new() -> Self {
+        // No packed key is u64::MAX (keys use 63 bits).
+        SlotCache { keys: [u64::MAX; CACHE_ENTRIES], slots: [ABSENT; CACHE_ENTRIES] }
+    }
+
+    #[inline]
+    fn entry(key: u64) -> usize {
+        // Neighbouring blocks differ in the low bits of one of the three 21-bit fields:
+        // folding them together keeps the blocks around a cell in distinct entries.
+        ((key ^ (key >> 19) ^ (key >> 40)).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 58) as usize
+    }
+
+    /// The slot of block `key` in `store` (`None`: absent), through the cache.
+    #[inline]
+    pub fn slot<T>(&mut self, store: &BlockStore<T>, key: u64) -> Option<u32> {
+        let e = Self::entry(key);
+        if self.keys[e] != key {
+            self.keys[e] = key;
+            self.slots[e] = store.slot(key).unwrap_or(ABSENT);
+        }
+        let s = self.slots[e];
+        (s != ABSENT).then_some(s)
+    }
+
+    /// Records that block `key` is in `slot` (after the pass inserted it).
+    #[inline]
+    pub fn put(&mut self, key: u64, slot: u32) {
+        let e = Self::entry(key);
+        self.keys[e] = key;
+        self.slots[e] = slot;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -212,5 +271,23 @@ mod tests {
             assert_eq!(*s.get(block_of([x * 8, 0, 0]).0).unwrap(), x as u32);
         }
         assert!(s.get(block_of([0, 0, 0]).0).is_none());
+    }
+
+    #[test]
+    fn the_slot_cache_answers_as_the_store_does() {
+        let mut s: BlockStore<u32> = BlockStore::new();
+        let mut cache = SlotCache::new();
+        let keys: Vec<u64> = (-3..3).flat_map(|x| (-3..3).map(move |y| block_of([x * 8, y * 8, 5]).0)).collect();
+        for (n, &k) in keys.iter().enumerate() {
+            if n % 3 == 0 {
+                let slot = s.slot_or_insert_with(k, || n as u32);
+                cache.put(k, slot);
+            }
+        }
+        for _ in 0..2 {
+            for &k in &keys {
+                assert_eq!(cache.slot(&s, k), s.slot(k));
+            }
+        }
     }
 }

@@ -21,7 +21,7 @@
 //! assert_eq!(df.distance_cells([15, 10, 10]), None); // beyond 4 cells
 //! ```
 
-use crate::session::blocks::{block_of, BlockStore, Cell, BLOCK_CELLS};
+use crate::session::blocks::{block_of, BlockStore, Cell, SlotCache, BLOCK_CELLS};
 use crate::session::map::{Change, OccupancyMap};
 use std::collections::VecDeque;
 
@@ -108,26 +108,49 @@ impl DistanceField {
         self.distance2_cells(c).map(|x| (x as f64).sqrt())
     }
 
+    /// The offset from `c` to its site, the block found through `cache`.
     #[inline]
-    fn set(&mut self, c: Cell, o: [i8; 3]) {
+    fn offset_in(&self, cache: &mut SlotCache, c: Cell) -> Option<[i8; 3]> {
         let (k, i) = block_of(c);
-        self.blocks.get_or_insert_with(k, || DfBlock { site: [NONE; BLOCK_CELLS] }).site[i] = o;
+        let s = self.blocks.at(cache.slot(&self.blocks, k)?).site[i];
+        (s != NONE).then_some(s)
+    }
+
+    /// Sets the offset of `c`, the block found (or allocated and recorded) through `cache`.
+    #[inline]
+    fn set_in(&mut self, cache: &mut SlotCache, c: Cell, o: [i8; 3]) {
+        let (k, i) = block_of(c);
+        let slot = match cache.slot(&self.blocks, k) {
+            Some(s) => s,
+            None => {
+                let s = self.blocks.slot_or_insert_with(k, || DfBlock { site: [NONE; BLOCK_CELLS] });
+                cache.put(k, s);
+                s
+            }
+        };
+        self.blocks.at_mut(slot).site[i] = o;
         self.updated += 1;
     }
 
     /// Applies the map's changes (from [`OccupancyMap::take_changes`]); `map` is the map
     /// after them (a site is valid while its cell is occupied there).
+    ///
+    /// The waves look up each cell's 26 neighbours, their sites and whether those are
+    /// still occupied: nearly all in the few blocks around the wave's front, so the
+    /// lookups go through small direct-mapped caches of block slots ([`SlotCache`]), one
+    /// for the field and one for the map, instead of the hash index.
     pub fn apply(&mut self, map: &OccupancyMap, changes: &[Change]) {
         self.updated = 0;
         let nbrs = neighbours(map.dim());
+        let (mut fc, mut mc) = (SlotCache::new(), SlotCache::new());
         for &(c, occupied) in changes {
             if occupied {
-                if map.is_occupied(c) {
-                    self.set(c, [0, 0, 0]);
+                if map.is_occupied_cached(&mut mc, c) {
+                    self.set_in(&mut fc, c, [0, 0, 0]);
                     self.lower.push_back(c);
                 }
-            } else if !map.is_occupied(c) && self.site_offset(c) == Some([0, 0, 0]) {
-                self.set(c, NONE);
+            } else if !map.is_occupied_cached(&mut mc, c) && self.offset_in(&mut fc, c) == Some([0, 0, 0]) {
+                self.set_in(&mut fc, c, NONE);
                 self.raise.push_back(c);
             }
         }
@@ -136,11 +159,12 @@ impl DistanceField {
         while let Some(c) = self.raise.pop_front() {
             for d in &nbrs {
                 let n = [c[0] + d[0], c[1] + d[1], c[2] + d[2]];
-                let Some(s) = self.site(n) else { continue };
-                if map.is_occupied(s) {
+                let Some(o) = self.offset_in(&mut fc, n) else { continue };
+                let s = [n[0] + o[0] as i32, n[1] + o[1] as i32, n[2] + o[2] as i32];
+                if map.is_occupied_cached(&mut mc, s) {
                     self.lower.push_back(n);
                 } else {
-                    self.set(n, NONE);
+                    self.set_in(&mut fc, n, NONE);
                     self.raise.push_back(n);
                 }
             }
@@ -148,8 +172,9 @@ impl DistanceField {
         // Lower: hand each cell's site to the neighbours it is nearer to.
         let cap2 = self.max_cells * self.max_cells;
         while let Some(c) = self.lower.pop_front() {
-            let Some(s) = self.site(c) else { continue };
-            if !map.is_occupied(s) {
+            let Some(co) = self.offset_in(&mut fc, c) else { continue };
+            let s = [c[0] + co[0] as i32, c[1] + co[1] as i32, c[2] + co[2] as i32];
+            if !map.is_occupied_cached(&mut mc, s) {
                 continue;
             }
             for d in &nbrs {
@@ -159,15 +184,20 @@ impl DistanceField {
                 if dd > cap2 {
                     continue;
                 }
-                let better = match self.site_offset(n) {
+                let better = match self.offset_in(&mut fc, n) {
                     None => true,
                     Some(cur) => {
                         let cd = d2(cur);
-                        dd < cd || (dd == cd && !map.is_occupied(self.site(n).expect("offset")))
+                        dd < cd
+                            || (dd == cd
+                                && !map.is_occupied_cached(
+                                    &mut mc,
+                                    [n[0] + cur[0] as i32, n[1] + cur[1] as i32, n[2] + cur[2] as i32],
+                                ))
                     }
                 };
                 if better {
-                    self.set(n, [o[0] as i8, o[1] as i8, o[2] as i8]);
+                    self.set_in(&mut fc, n, [o[0] as i8, o[1] as i8, o[2] as i8]);
                     self.lower.push_back(n);
                 }
             }

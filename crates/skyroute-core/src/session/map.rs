@@ -32,7 +32,7 @@
 
 use crate::error::{Error, Result};
 use crate::geom::P3;
-use crate::session::blocks::{block_of, cell_of, unpack, BlockStore, Cell, BLOCK_CELLS, BLOCK_EDGE};
+use crate::session::blocks::{block_of, cell_of, unpack, BlockStore, Cell, SlotCache, BLOCK_CELLS, BLOCK_EDGE};
 use crate::session::raycast::{clip_to_box, traverse};
 
 /// The log-odds model and the memory bound of an [`OccupancyMap`].
@@ -245,6 +245,16 @@ impl OccupancyMap {
         self.logodds(c).is_some_and(|l| l > self.params.occupied_threshold)
     }
 
+    /// [`OccupancyMap::is_occupied`], the block found through `cache` (for passes that
+    /// ask about many nearby cells; the cache is valid while the map is not changed).
+    #[inline]
+    pub fn is_occupied_cached(&self, cache: &mut SlotCache, c: Cell) -> bool {
+        let (k, i) = block_of(c);
+        let Some(slot) = cache.slot(&self.blocks, k) else { return false };
+        let b = self.blocks.at(slot);
+        b.stamp[i] != 0 && b.logodds[i] > self.params.occupied_threshold
+    }
+
     /// Calls `f` with every occupied cell of the box of cells `[lo, hi]` (inclusive),
     /// visiting only the blocks that overlap it.
     pub fn for_each_occupied_in(&self, lo: Cell, hi: Cell, mut f: impl FnMut(Cell)) {
@@ -296,6 +306,11 @@ impl OccupancyMap {
     /// True when changes are recorded that [`OccupancyMap::take_changes`] has not taken.
     pub fn has_changes(&self) -> bool {
         !self.changes.is_empty()
+    }
+
+    /// How many changes are recorded that [`OccupancyMap::take_changes`] has not taken.
+    pub fn pending_changes(&self) -> usize {
+        self.changes.len()
     }
 
     /// The changes recorded since the last call, in order.
