@@ -28,10 +28,32 @@ use std::collections::VecDeque;
 /// No site.
 const NONE: [i8; 3] = [i8::MIN, 0, 0];
 
-/// One block of the field: per cell the offset to its site.
+/// One block of the field: per cell the offset to its site, and the cells the raise wave
+/// of pass `pass` has queued for the lower wave already (a bit each).
 #[derive(Debug, Clone)]
 struct DfBlock {
     site: [[i8; 3]; BLOCK_CELLS],
+    pass: u32,
+    seeded: [u64; BLOCK_CELLS / 64],
+}
+
+impl DfBlock {
+    fn new() -> Self {
+        DfBlock { site: [NONE; BLOCK_CELLS], pass: 0, seeded: [0; BLOCK_CELLS / 64] }
+    }
+
+    /// True the first time cell `i` is asked about in pass `pass`.
+    #[inline]
+    fn first_seed(&mut self, pass: u32, i: usize) -> bool {
+        if self.pass != pass {
+            self.pass = pass;
+            self.seeded = [0; BLOCK_CELLS / 64];
+        }
+        let (w, bit) = (i / 64, 1u64 << (i % 64));
+        let first = self.seeded[w] & bit == 0;
+        self.seeded[w] |= bit;
+        first
+    }
 }
 
 /// The incrementally updated distance field (see the module docs).
@@ -43,6 +65,8 @@ pub struct DistanceField {
     lower: VecDeque<Cell>,
     /// Cells whose site changed in the last [`DistanceField::apply`].
     updated: u64,
+    /// Counts the calls of [`DistanceField::apply`] (the stamp of `DfBlock::seeded`).
+    pass: u32,
 }
 
 #[inline]
@@ -60,6 +84,7 @@ impl DistanceField {
             raise: VecDeque::new(),
             lower: VecDeque::new(),
             updated: 0,
+            pass: 0,
         }
     }
 
@@ -116,6 +141,18 @@ impl DistanceField {
         (s != NONE).then_some(s)
     }
 
+    /// True the first time this pass asks about `c` (a cell with a site: its block is
+    /// allocated).
+    #[inline]
+    fn first_seed_in(&mut self, cache: &mut SlotCache, c: Cell) -> bool {
+        let (k, i) = block_of(c);
+        let pass = self.pass;
+        match cache.slot(&self.blocks, k) {
+            Some(slot) => self.blocks.at_mut(slot).first_seed(pass, i),
+            None => true,
+        }
+    }
+
     /// Sets the offset of `c`, the block found (or allocated and recorded) through `cache`.
     #[inline]
     fn set_in(&mut self, cache: &mut SlotCache, c: Cell, o: [i8; 3]) {
@@ -123,7 +160,7 @@ impl DistanceField {
         let slot = match cache.slot(&self.blocks, k) {
             Some(s) => s,
             None => {
-                let s = self.blocks.slot_or_insert_with(k, || DfBlock { site: [NONE; BLOCK_CELLS] });
+                let s = self.blocks.slot_or_insert_with(k, || DfBlock::new());
                 cache.put(k, s);
                 s
             }
@@ -141,6 +178,15 @@ impl DistanceField {
     /// for the field and one for the map, instead of the hash index.
     pub fn apply(&mut self, map: &OccupancyMap, changes: &[Change]) {
         self.updated = 0;
+        self.pass = self.pass.wrapping_add(1).max(1);
+        if self.pass == 1 {
+            // 2^32 passes: forget the stamps (never in practice; kept correct).
+            for &k in self.blocks.keys().to_vec().iter() {
+                if let Some(b) = self.blocks.get_mut(k) {
+                    b.pass = 0;
+                }
+            }
+        }
         let nbrs = neighbours(map.dim());
         let (mut fc, mut mc) = (SlotCache::new(), SlotCache::new());
         for &(c, occupied) in changes {
@@ -155,14 +201,18 @@ impl DistanceField {
             }
         }
         // Raise: reset every cell whose site is no longer occupied; the valid sites at the
-        // wave's edge re-seed the lower wave.
+        // wave's edge re-seed the lower wave, each cell once (a cell at the edge borders
+        // many reset cells: queued from each, the lower wave would hand its site on a
+        // dozen times over).
         while let Some(c) = self.raise.pop_front() {
             for d in &nbrs {
                 let n = [c[0] + d[0], c[1] + d[1], c[2] + d[2]];
                 let Some(o) = self.offset_in(&mut fc, n) else { continue };
                 let s = [n[0] + o[0] as i32, n[1] + o[1] as i32, n[2] + o[2] as i32];
                 if map.is_occupied_cached(&mut mc, s) {
-                    self.lower.push_back(n);
+                    if self.first_seed_in(&mut fc, n) {
+                        self.lower.push_back(n);
+                    }
                 } else {
                     self.set_in(&mut fc, n, NONE);
                     self.raise.push_back(n);
