@@ -25,7 +25,10 @@ paper-3d worlds, the trap gallery and a 10 km flight's memory.
   process that flew it and the map's own peak.
 
 Run it as ``python -m skyroute.bench.session_bench`` (``--worlds 1000``; ``--quick`` for a
-smoke run); it prints the tables and writes ``bench-out/session.json``.
+smoke run; ``--inserts-only`` for the two insert tables alone); it prints the tables and
+writes ``bench-out/session.json``. The core's ``session_insert`` bench
+(``cargo bench -p skyroute-core --bench session_insert``) times the same inserts without
+Python, with the map's changes and the field's updated cells per scan.
 
 >>> r = insert_points_bench(repeat=1, n=100)
 >>> r["points"], r["best_ms"] > 0
@@ -147,34 +150,45 @@ def insert_points_bench(repeat: int = 50, n: int = 10_000, seed: int = 1) -> dic
         "map_only_p50_ms": _pct(t_map, 50),
         "map_only_p95_ms": _pct(t_map, 95),
         "field_p50_ms": _pct(t_field, 50),
+        "field_p95_ms": _pct(t_field, 95),
     }
 
 
 def insert_depth_bench(repeat: int = 50) -> dict[str, Any]:
     """``Session.insert_depth`` of a 160 x 120 image of the paper-3d truth, from poses
-    along the straight start-goal line."""
+    along the straight start-goal line: the whole call, and with ``defer_field=True``
+    the map's insert alone, then the field's update."""
     scn = skyroute.load_scenario(skyroute.scenario_path("paper-3d"))
-    s = Session(scn)
+    eager, lazy = Session(scn), Session(scn, defer_field=True)
     fx, fy, cx, cy = intrinsics_from_fov(160, 120, 90, 60)
     a, b = np.array(scn.start, dtype=float), np.array(scn.goal, dtype=float)
     a[2] = b[2] = 10.0
-    times, returns = [], []
+    t_all, t_map, t_field, returns = [], [], [], []
     for i in range(repeat):
         p = a + (b - a) * (i / max(repeat - 1, 1)) * 0.5
         pose = look_along(p, b - a)
         depth = _core.render_depth(scn, pose, 160, 120, 90.0, 60.0, 15.0)
         returns.append(float(np.isfinite(depth).mean()))
         t = time.perf_counter()
-        s.insert_depth(depth, pose, fx, fy, cx, cy, 15.0)
-        times.append(time.perf_counter() - t)
-    ms = [t * 1e3 for t in times]
+        eager.insert_depth(depth, pose, fx, fy, cx, cy, 15.0)
+        t_all.append((time.perf_counter() - t) * 1e3)
+        t = time.perf_counter()
+        lazy.insert_depth(depth, pose, fx, fy, cx, cy, 15.0)
+        t_map.append((time.perf_counter() - t) * 1e3)
+        t = time.perf_counter()
+        lazy.update_field()
+        t_field.append((time.perf_counter() - t) * 1e3)
     return {
         "image": "160x120",
         "repeat": repeat,
         "returns": float(np.mean(returns)),
-        "best_ms": min(ms),
-        "p50_ms": _pct(ms, 50),
-        "p95_ms": _pct(ms, 95),
+        "best_ms": min(t_all),
+        "p50_ms": _pct(t_all, 50),
+        "p95_ms": _pct(t_all, 95),
+        "map_only_p50_ms": _pct(t_map, 50),
+        "map_only_p95_ms": _pct(t_map, 95),
+        "field_p50_ms": _pct(t_field, 50),
+        "field_p95_ms": _pct(t_field, 95),
     }
 
 
@@ -361,6 +375,11 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--repeat", type=int, default=50, help="inserts timed (50)")
     p.add_argument("--quick", action="store_true", help="a smoke run: 5 worlds, no 10 km")
+    p.add_argument(
+        "--inserts-only",
+        action="store_true",
+        help="time insert_points and insert_depth only (map and field parts), no flights",
+    )
     p.add_argument("--no-memory", action="store_true", help="skip the 10 km flight")
     p.add_argument("--out", type=Path, default=Path("bench-out/session.json"))
     p.add_argument("--memory-child", action="store_true", help=argparse.SUPPRESS)
@@ -375,6 +394,12 @@ def main(argv: list[str] | None = None) -> int:
     result["insert_depth"] = insert_depth_bench(args.repeat)
     print(_table([result["insert_points"]]), end="\n\n")
     print(_table([result["insert_depth"]]), end="\n\n")
+    if args.inserts_only:
+        result["wall_s"] = time.perf_counter() - t0
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
+        print(f"wrote {args.out} ({result['wall_s']:.0f} s)")
+        return 0
     rows = []
     for mode in [m.strip() for m in args.modes.split(",") if m.strip()]:
         fb = fly_bench(worlds, workers=args.workers, mode=mode, runs=args.timing_runs)
