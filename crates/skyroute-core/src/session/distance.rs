@@ -160,7 +160,7 @@ impl DistanceField {
         let slot = match cache.slot(&self.blocks, k) {
             Some(s) => s,
             None => {
-                let s = self.blocks.slot_or_insert_with(k, || DfBlock::new());
+                let s = self.blocks.slot_or_insert_with(k, DfBlock::new);
                 cache.put(k, s);
                 s
             }
