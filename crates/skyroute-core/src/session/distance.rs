@@ -21,17 +21,39 @@
 //! assert_eq!(df.distance_cells([15, 10, 10]), None); // beyond 4 cells
 //! ```
 
-use crate::session::blocks::{block_of, BlockStore, Cell, BLOCK_CELLS};
+use crate::session::blocks::{block_of, BlockStore, Cell, SlotCache, BLOCK_CELLS};
 use crate::session::map::{Change, OccupancyMap};
 use std::collections::VecDeque;
 
 /// No site.
 const NONE: [i8; 3] = [i8::MIN, 0, 0];
 
-/// One block of the field: per cell the offset to its site.
+/// One block of the field: per cell the offset to its site, and the cells the raise wave
+/// of pass `pass` has queued for the lower wave already (a bit each).
 #[derive(Debug, Clone)]
 struct DfBlock {
     site: [[i8; 3]; BLOCK_CELLS],
+    pass: u32,
+    seeded: [u64; BLOCK_CELLS / 64],
+}
+
+impl DfBlock {
+    fn new() -> Self {
+        DfBlock { site: [NONE; BLOCK_CELLS], pass: 0, seeded: [0; BLOCK_CELLS / 64] }
+    }
+
+    /// True the first time cell `i` is asked about in pass `pass`.
+    #[inline]
+    fn first_seed(&mut self, pass: u32, i: usize) -> bool {
+        if self.pass != pass {
+            self.pass = pass;
+            self.seeded = [0; BLOCK_CELLS / 64];
+        }
+        let (w, bit) = (i / 64, 1u64 << (i % 64));
+        let first = self.seeded[w] & bit == 0;
+        self.seeded[w] |= bit;
+        first
+    }
 }
 
 /// The incrementally updated distance field (see the module docs).
@@ -43,6 +65,8 @@ pub struct DistanceField {
     lower: VecDeque<Cell>,
     /// Cells whose site changed in the last [`DistanceField::apply`].
     updated: u64,
+    /// Counts the calls of [`DistanceField::apply`] (the stamp of `DfBlock::seeded`).
+    pass: u32,
 }
 
 #[inline]
@@ -60,6 +84,7 @@ impl DistanceField {
             raise: VecDeque::new(),
             lower: VecDeque::new(),
             updated: 0,
+            pass: 0,
         }
     }
 
@@ -108,39 +133,88 @@ impl DistanceField {
         self.distance2_cells(c).map(|x| (x as f64).sqrt())
     }
 
+    /// The offset from `c` to its site, the block found through `cache`.
     #[inline]
-    fn set(&mut self, c: Cell, o: [i8; 3]) {
+    fn offset_in(&self, cache: &mut SlotCache, c: Cell) -> Option<[i8; 3]> {
         let (k, i) = block_of(c);
-        self.blocks.get_or_insert_with(k, || DfBlock { site: [NONE; BLOCK_CELLS] }).site[i] = o;
+        let s = self.blocks.at(cache.slot(&self.blocks, k)?).site[i];
+        (s != NONE).then_some(s)
+    }
+
+    /// True the first time this pass asks about `c` (a cell with a site: its block is
+    /// allocated).
+    #[inline]
+    fn first_seed_in(&mut self, cache: &mut SlotCache, c: Cell) -> bool {
+        let (k, i) = block_of(c);
+        let pass = self.pass;
+        match cache.slot(&self.blocks, k) {
+            Some(slot) => self.blocks.at_mut(slot).first_seed(pass, i),
+            None => true,
+        }
+    }
+
+    /// Sets the offset of `c`, the block found (or allocated and recorded) through `cache`.
+    #[inline]
+    fn set_in(&mut self, cache: &mut SlotCache, c: Cell, o: [i8; 3]) {
+        let (k, i) = block_of(c);
+        let slot = match cache.slot(&self.blocks, k) {
+            Some(s) => s,
+            None => {
+                let s = self.blocks.slot_or_insert_with(k, DfBlock::new);
+                cache.put(k, s);
+                s
+            }
+        };
+        self.blocks.at_mut(slot).site[i] = o;
         self.updated += 1;
     }
 
     /// Applies the map's changes (from [`OccupancyMap::take_changes`]); `map` is the map
     /// after them (a site is valid while its cell is occupied there).
+    ///
+    /// The waves look up each cell's 26 neighbours, their sites and whether those are
+    /// still occupied: nearly all in the few blocks around the wave's front, so the
+    /// lookups go through small direct-mapped caches of block slots ([`SlotCache`]), one
+    /// for the field and one for the map, instead of the hash index.
     pub fn apply(&mut self, map: &OccupancyMap, changes: &[Change]) {
         self.updated = 0;
+        self.pass = self.pass.wrapping_add(1).max(1);
+        if self.pass == 1 {
+            // 2^32 passes: forget the stamps (never in practice; kept correct).
+            for &k in self.blocks.keys().to_vec().iter() {
+                if let Some(b) = self.blocks.get_mut(k) {
+                    b.pass = 0;
+                }
+            }
+        }
         let nbrs = neighbours(map.dim());
+        let (mut fc, mut mc) = (SlotCache::new(), SlotCache::new());
         for &(c, occupied) in changes {
             if occupied {
-                if map.is_occupied(c) {
-                    self.set(c, [0, 0, 0]);
+                if map.is_occupied_cached(&mut mc, c) {
+                    self.set_in(&mut fc, c, [0, 0, 0]);
                     self.lower.push_back(c);
                 }
-            } else if !map.is_occupied(c) && self.site_offset(c) == Some([0, 0, 0]) {
-                self.set(c, NONE);
+            } else if !map.is_occupied_cached(&mut mc, c) && self.offset_in(&mut fc, c) == Some([0, 0, 0]) {
+                self.set_in(&mut fc, c, NONE);
                 self.raise.push_back(c);
             }
         }
         // Raise: reset every cell whose site is no longer occupied; the valid sites at the
-        // wave's edge re-seed the lower wave.
+        // wave's edge re-seed the lower wave, each cell once (a cell at the edge borders
+        // many reset cells: queued from each, the lower wave would hand its site on a
+        // dozen times over).
         while let Some(c) = self.raise.pop_front() {
             for d in &nbrs {
                 let n = [c[0] + d[0], c[1] + d[1], c[2] + d[2]];
-                let Some(s) = self.site(n) else { continue };
-                if map.is_occupied(s) {
-                    self.lower.push_back(n);
+                let Some(o) = self.offset_in(&mut fc, n) else { continue };
+                let s = [n[0] + o[0] as i32, n[1] + o[1] as i32, n[2] + o[2] as i32];
+                if map.is_occupied_cached(&mut mc, s) {
+                    if self.first_seed_in(&mut fc, n) {
+                        self.lower.push_back(n);
+                    }
                 } else {
-                    self.set(n, NONE);
+                    self.set_in(&mut fc, n, NONE);
                     self.raise.push_back(n);
                 }
             }
@@ -148,8 +222,9 @@ impl DistanceField {
         // Lower: hand each cell's site to the neighbours it is nearer to.
         let cap2 = self.max_cells * self.max_cells;
         while let Some(c) = self.lower.pop_front() {
-            let Some(s) = self.site(c) else { continue };
-            if !map.is_occupied(s) {
+            let Some(co) = self.offset_in(&mut fc, c) else { continue };
+            let s = [c[0] + co[0] as i32, c[1] + co[1] as i32, c[2] + co[2] as i32];
+            if !map.is_occupied_cached(&mut mc, s) {
                 continue;
             }
             for d in &nbrs {
@@ -159,15 +234,20 @@ impl DistanceField {
                 if dd > cap2 {
                     continue;
                 }
-                let better = match self.site_offset(n) {
+                let better = match self.offset_in(&mut fc, n) {
                     None => true,
                     Some(cur) => {
                         let cd = d2(cur);
-                        dd < cd || (dd == cd && !map.is_occupied(self.site(n).expect("offset")))
+                        dd < cd
+                            || (dd == cd
+                                && !map.is_occupied_cached(
+                                    &mut mc,
+                                    [n[0] + cur[0] as i32, n[1] + cur[1] as i32, n[2] + cur[2] as i32],
+                                ))
                     }
                 };
                 if better {
-                    self.set(n, [o[0] as i8, o[1] as i8, o[2] as i8]);
+                    self.set_in(&mut fc, n, [o[0] as i8, o[1] as i8, o[2] as i8]);
                     self.lower.push_back(n);
                 }
             }
