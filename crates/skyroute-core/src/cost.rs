@@ -74,6 +74,34 @@ impl CostModel {
         self.fuel_per_m_climb * dz.max(0.0) + self.fuel_per_m_descent * (-dz).max(0.0)
     }
 
+    /// The plain cost `w_fuel * segment_fuel(a, b)` of the straight link `a -> b` (no
+    /// altitude or threat term) when it is below `limit`, else `None`. The squared length
+    /// is compared first, so a link that cannot improve costs no square root; a link that
+    /// bound cannot settle (a little slack) is priced exactly, so the answer is always
+    /// that of the exact price. The any-angle searches' link pricing (dense and sparse).
+    ///
+    /// ```
+    /// use skyroute_core::cost::CostModel;
+    /// let m = CostModel::default();
+    /// let (a, b) = ([0.0, 0.0, 0.0], [3.0, 4.0, 0.0]);
+    /// let exact = m.w_fuel * m.segment_fuel(a, b);
+    /// assert_eq!(m.plain_link_below(a, b, exact * 1.01), Some(exact));
+    /// assert_eq!(m.plain_link_below(a, b, exact * 0.99), None);
+    /// ```
+    #[inline]
+    pub fn plain_link_below(&self, a: P3, b: P3, limit: f64) -> Option<f64> {
+        let dz = b[2] - a[2];
+        let fixed = self.w_fuel * self.vertical_fuel(dz);
+        let room = limit - fixed;
+        let k = self.w_fuel * self.fuel_per_m;
+        let d2 = (b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + dz * dz;
+        if room <= 0.0 || k * k * d2 > room * room * (1.0 + 1e-9) {
+            return None;
+        }
+        let c = self.w_fuel * self.segment_fuel(a, b);
+        (c < limit).then_some(c)
+    }
+
     /// Threat exposure of one straight segment: the line integral of the summed threat
     /// densities, by the trapezoid rule on samples no more than `max_ds` apart.
     pub fn segment_exposure(world: &World, a: P3, b: P3, max_ds: f64) -> f64 {

@@ -483,27 +483,14 @@ impl<const ANY: bool> Graph for SparseGraph<'_, ANY> {
         self.segment_cost(a, b)
     }
 
-    /// Plain costs: `w_fuel * (fuel_per_m * length + climb terms)`, compared on the
-    /// squared length first (no square root for a link that cannot improve).
+    /// Plain costs: [`CostModel::plain_link_below`].
     #[inline]
     fn direct_cost_below(&self, from: u32, to: u32, limit: f64) -> Option<f64> {
         if !self.plain {
             let c = self.direct_cost(from, to);
             return (c < limit).then_some(c);
         }
-        let (a, b) = (self.link_start(from), self.point(to));
-        let dz = b[2] - a[2];
-        let fixed = self.cost.w_fuel * self.cost.vertical_fuel(dz);
-        let room = limit - fixed;
-        let k = self.h_scale;
-        let d2 = (b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + dz * dz;
-        // A little slack: a link the bound cannot settle is priced exactly, so the
-        // answer is always `direct_cost`'s.
-        if room <= 0.0 || k * k * d2 > room * room * (1.0 + 1e-9) {
-            return None;
-        }
-        let c = self.segment_cost(a, b);
-        (c < limit).then_some(c)
+        self.cost.plain_link_below(self.link_start(from), self.point(to), limit)
     }
 
     fn visible(&self, from: u32, to: u32) -> bool {
