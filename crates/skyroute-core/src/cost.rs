@@ -74,6 +74,30 @@ impl CostModel {
         self.fuel_per_m_climb * dz.max(0.0) + self.fuel_per_m_descent * (-dz).max(0.0)
     }
 
+    /// The cost of the straight link `a -> b` that the any-angle searches minimise:
+    /// `w_fuel` fuel, plus the altitude and the threat terms when their weights are set
+    /// (exposure sampled at most `max_ds` apart).
+    ///
+    /// ```
+    /// use skyroute_core::cost::CostModel;
+    /// use skyroute_core::scenario::Scenario;
+    /// let scn = Scenario::from_toml_str("[world]\nbounds = [[0, 10], [0, 10]]\n[mission]\nstart = [1, 1]\ngoal = [9, 9]", None).unwrap();
+    /// let m = CostModel::default();
+    /// let (a, b) = ([0.0, 0.0, 0.0], [3.0, 4.0, 0.0]);
+    /// assert_eq!(m.link_cost(&scn.world, a, b, 0.5), m.w_fuel * m.segment_fuel(a, b));
+    /// ```
+    #[inline]
+    pub fn link_cost(&self, world: &World, a: P3, b: P3, max_ds: f64) -> f64 {
+        let mut c = self.w_fuel * self.segment_fuel(a, b);
+        if self.w_altitude > 0.0 {
+            c += self.w_altitude * CostModel::segment_altitude(world, a, b);
+        }
+        if self.w_threat > 0.0 && !world.threats.is_empty() {
+            c += self.w_threat * CostModel::segment_exposure(world, a, b, max_ds);
+        }
+        c
+    }
+
     /// The plain cost `w_fuel * segment_fuel(a, b)` of the straight link `a -> b` (no
     /// altitude or threat term) when it is below `limit`, else `None`. The squared length
     /// is compared first, so a link that cannot improve costs no square root; a link that

@@ -305,15 +305,7 @@ impl<'a, const ANY: bool> SparseGraph<'a, ANY> {
     /// The mission cost of the straight segment between two points.
     #[inline]
     fn segment_cost(&self, a: P3, b: P3) -> f64 {
-        let w = &self.scn.world;
-        let mut c = self.cost.w_fuel * self.cost.segment_fuel(a, b);
-        if self.cost.w_altitude > 0.0 {
-            c += self.cost.w_altitude * CostModel::segment_altitude(w, a, b);
-        }
-        if self.cost.w_threat > 0.0 && !w.threats.is_empty() {
-            c += self.cost.w_threat * CostModel::segment_exposure(w, a, b, 0.5 * self.res);
-        }
-        c
+        self.cost.link_cost(&self.scn.world, a, b, 0.5 * self.res)
     }
 
     /// True when the straight link between nodes `a` and `b` keeps the inflation and

@@ -274,14 +274,7 @@ impl<'a> ThetaGraph<'a> {
     /// The mission cost of the straight segment between two points.
     #[inline]
     fn segment_cost(&self, a: P3, b: P3) -> f64 {
-        let mut c = self.cost.w_fuel * self.cost.segment_fuel(a, b);
-        if self.cost.w_altitude > 0.0 {
-            c += self.cost.w_altitude * CostModel::segment_altitude(self.world, a, b);
-        }
-        if self.cost.w_threat > 0.0 && !self.world.threats.is_empty() {
-            c += self.cost.w_threat * CostModel::segment_exposure(self.world, a, b, 0.5 * self.res);
-        }
-        c
+        self.cost.link_cost(self.world, a, b, 0.5 * self.res)
     }
 
     /// The exact margin of node `id` (clearance minus inflation), cached.

@@ -560,7 +560,11 @@ impl FlightSession {
             dist(position, target) < lo * (1.0 - self.params.hysteresis) - self.params.hysteresis_m
         });
         let improve = can_improve && self.since_search >= self.params.improve_every && version != self.searched_version;
-        let need = !kept_ok || (improve && !settled);
+        // A kept path that a timed-out search left (the best so far, short of the target)
+        // is searched again at every call until a whole path replaces it: else a UAV at
+        // its end, seeing nothing new, would hover there for good.
+        let partial = kept_ok && kept_status == SessionStatus::Timeout;
+        let need = !kept_ok || partial || (improve && !settled);
 
         let mut chosen: Option<(Vec<P3>, SessionStatus)> =
             if kept_ok { kept.clone().map(|p| (p, kept_status)) } else { None };
@@ -569,6 +573,8 @@ impl FlightSession {
                 "no path"
             } else if !kept_ok {
                 "the path is blocked"
+            } else if partial {
+                "the path stops short of the target"
             } else {
                 "looking for a shorter path"
             };
@@ -609,8 +615,11 @@ impl FlightSession {
             self.searched_version = version;
             match found {
                 Some(path) => {
+                    let whole = st == SessionStatus::Tracking || st == SessionStatus::GoalBlocked;
                     let adopt = match &chosen {
-                        Some((old, _)) if st == SessionStatus::Tracking || st == SessionStatus::GoalBlocked => {
+                        // A whole path replaces a partial one, whatever their lengths.
+                        Some((_, SessionStatus::Timeout)) if whole => true,
+                        Some((old, _)) if whole => {
                             let (lo, ln) =
                                 (polyline_length(old), polyline_length(&path) + self.turn_penalty(&path, velocity));
                             ln < lo * (1.0 - self.params.hysteresis) - self.params.hysteresis_m
