@@ -238,6 +238,19 @@ pub struct GridMap {
     pub(super) move_len: Vec<f64>,
 }
 
+/// The number of axes of an occupancy array's `shape`: 2 or 3, else the typed error that
+/// names `occupancy` and the shape.
+fn array_dim(shape: &[usize]) -> Result<usize> {
+    match shape.len() {
+        d @ (2 | 3) => Ok(d),
+        _ => Err(Error::Shape {
+            field: "occupancy".into(),
+            expected: "a 2D or 3D array".into(),
+            got: format!("shape {shape:?}"),
+        }),
+    }
+}
+
 impl GridMap {
     /// Prepares `grid`. Errors: a dimension other than 2/3, a `blocked` vector of the wrong
     /// length, or a grid too large for 32-bit node ids.
@@ -266,14 +279,7 @@ impl GridMap {
     /// assert_eq!(p.nodes, vec![[0, 0, 0], [0, 1, 0], [1, 1, 0], [2, 1, 0], [2, 0, 0]]);
     /// ```
     pub fn from_row_major<T: Copy>(shape: &[usize], cells: &[T], is_blocked: impl Fn(T) -> bool) -> Result<Self> {
-        let dim = shape.len();
-        if dim != 2 && dim != 3 {
-            return Err(Error::Shape {
-                field: "occupancy".into(),
-                expected: "a 2D or 3D array".into(),
-                got: format!("shape {shape:?}"),
-            });
-        }
+        let dim = array_dim(shape)?;
         let size = if dim == 3 { [shape[2], shape[1], shape[0]] } else { [shape[1], shape[0], 1] };
         Self::from_flat(dim, size, 1.0, cells, is_blocked, true, "occupancy", &Deadline::never())
             .map_err(Stop::into_error)
@@ -293,14 +299,7 @@ impl GridMap {
     /// assert!(!map.is_free([1, 0, 0]) && map.is_free([0, 1, 0]) && !map.is_reversed());
     /// ```
     pub fn from_col_major<T: Copy>(shape: &[usize], cells: &[T], is_blocked: impl Fn(T) -> bool) -> Result<Self> {
-        let dim = shape.len();
-        if dim != 2 && dim != 3 {
-            return Err(Error::Shape {
-                field: "occupancy".into(),
-                expected: "a 2D or 3D array".into(),
-                got: format!("shape {shape:?}"),
-            });
-        }
+        let dim = array_dim(shape)?;
         let size = if dim == 3 { [shape[0], shape[1], shape[2]] } else { [shape[0], shape[1], 1] };
         Self::from_flat(dim, size, 1.0, cells, is_blocked, false, "occupancy", &Deadline::never())
             .map_err(Stop::into_error)
